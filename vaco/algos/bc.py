@@ -1,0 +1,93 @@
+"""Behaviour cloning (paper, Eq. 4) and the weighted BC loss of Eq. 5, shared by every
+BC-style policy extraction in vaco.
+
+- ``J_BC(phi) = mean_i ||pi_phi(s_i) - a_i||^2``
+- ``J_BC^w(phi) = mean_i w_i ||pi_phi(s_i) - a_i||^2``
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+
+from vaco.algos.base import (
+    CommonConfig,
+    Metrics,
+    Phase,
+    State,
+    apply_grads,
+    init_net,
+    make_optimizer,
+)
+from vaco.data.sampling import Batch
+from vaco.nets import Policy, hidden_sizes
+
+
+def per_sample_bc_losses(pred: jax.Array, actions: jax.Array) -> jax.Array:
+    """``l_i = ||pi(s_i) - a_i||^2`` for each sample, shape (B,)."""
+    return jnp.sum((pred - actions) ** 2, axis=-1)
+
+
+def bc_loss(pred: jax.Array, actions: jax.Array) -> jax.Array:
+    """Eq. 4."""
+    return jnp.mean(per_sample_bc_losses(pred, actions))
+
+
+def weighted_bc_loss(pred: jax.Array, actions: jax.Array, weights: jax.Array) -> jax.Array:
+    """Eq. 5."""
+    return jnp.mean(weights * per_sample_bc_losses(pred, actions))
+
+
+class PolicyPart:
+    """A deterministic tanh policy with its optimiser; owns ``policy`` in the state."""
+
+    def __init__(self, cfg: CommonConfig, act_dim: int, lr: float | None = None) -> None:
+        self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim)
+        self.opt = make_optimizer(cfg.lr if lr is None else lr, cfg.adam_eps, cfg.weight_decay)
+
+    def init(self, key: jax.Array, obs_dim: int) -> State:
+        return {"policy": init_net(self.opt, self.net.init(key, jnp.zeros((1, obs_dim))))}
+
+    def weighted_step(
+        self, state: State, batch: Batch, weights: jax.Array
+    ) -> tuple[State, Metrics]:
+        """One Adam step on Eq. 5 with fixed weights (Eq. 7)."""
+
+        def loss(params: object) -> jax.Array:
+            pred = self.net.apply(params, batch.observations)
+            return weighted_bc_loss(pred, batch.actions, weights)
+
+        value, grads = jax.value_and_grad(loss)(state["policy"].params)
+        return {**state, "policy": apply_grads(self.opt, state["policy"], grads)}, {
+            "weighted_bc_loss": value
+        }
+
+
+@dataclass(frozen=True)
+class BCConfig(CommonConfig):
+    """Behaviour cloning, Eq. 4: ``min_phi mean ||pi_phi(s) - a||^2``."""
+
+
+class BC:
+    name = "bc"
+
+    def __init__(self, config: BCConfig, obs_dim: int, act_dim: int) -> None:
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.policy = PolicyPart(config, act_dim)
+
+    def init(self, key: jax.Array) -> State:
+        return self.policy.init(key, self.obs_dim)
+
+    def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        del key
+        ones = jnp.ones(batch.rewards.shape)
+        state, metrics = self.policy.weighted_step(state, batch, ones)
+        return state, {"bc_loss": metrics["weighted_bc_loss"]}
+
+    def phases(self, steps: int) -> list[Phase]:
+        return [Phase("policy", steps, self.update)]
+
+    def act(self, state: State, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state["policy"].params, obs)

@@ -1,0 +1,84 @@
+"""IQL (Kostrikov et al., 2022) with a deterministic policy, as in CORL: value learning from
+`vaco.algos.value` and advantage-weighted regression for the policy,
+
+``J_pi = mean_i min(exp(beta * (Q'(s_i, a_i) - V(s_i))), max_weight) * ||pi(s_i) - a_i||^2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+
+from vaco.algos.base import CommonConfig, Metrics, Phase, State, doc
+from vaco.algos.bc import PolicyPart
+from vaco.algos.value import IQLValue
+from vaco.data.sampling import Batch
+
+
+def awr_weights(q: jax.Array, v: jax.Array, beta: float, max_weight: float) -> jax.Array:
+    """``min(exp(beta * (q - v)), max_weight)``, with no gradient."""
+    return jax.lax.stop_gradient(jnp.minimum(jnp.exp(beta * (q - v)), max_weight))
+
+
+@dataclass(frozen=True)
+class ValueConfig(CommonConfig):
+    """Fields of IQL's value learning."""
+
+    expectile: float = doc("expectile tau of the V regression (0.9 is IQL's AntMaze choice)", 0.7)
+
+
+@dataclass(frozen=True)
+class IQLConfig(ValueConfig):
+    """IQL: expectile V, TD Q on V(s'), AWR policy extraction."""
+
+    beta: float = doc("inverse temperature of the advantage weights", 3.0)
+    max_weight: float = doc("clip of the advantage weights", 100.0)
+
+
+def make_value(cfg: ValueConfig) -> IQLValue:
+    return IQLValue(
+        cfg.hidden,
+        cfg.n_layers,
+        cfg.lr,
+        cfg.adam_eps,
+        cfg.weight_decay,
+        cfg.discount,
+        cfg.tau,
+        cfg.expectile,
+    )
+
+
+class IQL:
+    name = "iql"
+
+    def __init__(self, config: IQLConfig, obs_dim: int, act_dim: int) -> None:
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.value = make_value(config)
+        self.policy = PolicyPart(config, act_dim)
+
+    def init(self, key: jax.Array) -> State:
+        kv, kp = jax.random.split(key)
+        return {
+            **self.value.init(kv, self.obs_dim, self.act_dim),
+            **self.policy.init(kp, self.obs_dim),
+        }
+
+    def advantage_weights(self, state: State, batch: Batch) -> jax.Array:
+        q = self.value.min_q(state["critic_target"], batch.observations, batch.actions)
+        v = self.value.value.apply(state["value"].params, batch.observations)
+        return awr_weights(q, v, self.config.beta, self.config.max_weight)
+
+    def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        del key
+        state, value_metrics = self.value.update(state, batch)
+        weights = self.advantage_weights(state, batch)
+        state, policy_metrics = self.policy.weighted_step(state, batch, weights)
+        return state, {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
+
+    def phases(self, steps: int) -> list[Phase]:
+        return [Phase("joint", steps, self.update)]
+
+    def act(self, state: State, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state["policy"].params, obs)

@@ -1,0 +1,324 @@
+"""VACO: value-aligned behaviour cloning via bi-level optimisation (paper, Section 4).
+
+Each piece next to its equation:
+
+- meta-scoring network ``w_alpha(s, a, Q(s, a))`` -> `meta_inputs`, `MetaScorer`
+- inner loop, Eq. 5 and 7: an Adam step of the policy on ``mean(w * ||pi(s) - a||^2)``
+  with ``alpha`` fixed -> `PolicyPart.weighted_step`
+- outer loop, Eq. 6, 8, 9: minimise ``J_pi = mean(-Q(s, pi_phi'(s + N(0, sigma))))`` over
+  ``alpha``, where ``phi' = phi - eta * grad_phi J_BC^w(phi)`` is one differentiable step
+  from the current policy (one-step differentiation, Appendix C) -> `virtual_step`,
+  `outer_objective`, `hypergradient_autodiff`, `hypergradient_closed_form`
+- Algorithm 1 (``schedule="two-phase"``): K1 IQL value steps, then K2 bi-level steps with the
+  critic frozen. Algorithm 2 (``schedule="joint"``, Appendix J): value, policy and meta
+  updates in every step.
+
+The closed-form hypergradient: with ``l_i`` the per-sample BC loss and ``B`` the batch size,
+``dJ/dw_i = -(eta / B) <grad_phi J(phi'), grad_phi l_i(phi)>``; one JVP of the per-sample
+losses along ``grad_phi J`` gives all ``B`` inner products, and one VJP through the meta
+network turns them into ``dJ/dalpha``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+
+from vaco.algos.base import (
+    Metrics,
+    Phase,
+    State,
+    apply_grads,
+    doc,
+    global_norm,
+    init_net,
+    make_optimizer,
+    tree_rms,
+)
+from vaco.algos.bc import PolicyPart, per_sample_bc_losses, weighted_bc_loss
+from vaco.algos.iql import ValueConfig, make_value
+from vaco.data.sampling import Batch
+from vaco.errors import VacoError
+from vaco.nets import MetaScorer, hidden_sizes
+
+NOISE_SCHEDULES = ("linear", "cosine", "constant")
+
+
+@dataclass(frozen=True)
+class VACOConfig(ValueConfig):
+    """VACO. Defaults are Table 7's where the paper gives them; the choices the paper leaves
+    open are marked, with the reason (evidence in benchmarks/results/vaco-design.md).
+    """
+
+    meta_lr: float = doc("learning rate of the meta-scoring network (Table 7)", 3e-5)
+    meta_adam_eps: float = doc(
+        "Adam epsilon of the meta network. Not Table 7's 1e-5: the one-step hypergradient "
+        "scales with eta and its per-parameter RMS sits far below 1e-5, where Adam's eps "
+        "would swallow it; 1e-12 keeps Adam's step scale-free",
+        1e-12,
+    )
+    virtual_lr: float = doc(
+        "eta, the size of the differentiable inner step (open in the paper): the policy's own "
+        "learning rate, so phi' stays in the one-step regime the approximation assumes",
+        3e-4,
+    )
+    noise_max: float = doc(
+        "sigma at the start of the bi-level phase, in units of each state dimension's batch "
+        "std (the paper's 1 -> 0; its units are open)",
+        1.0,
+    )
+    noise_schedule: str = doc("how sigma falls to 0: linear (paper), cosine or constant", "linear")
+    outer_q_normalize: bool = doc(
+        "divide J_pi by mean|Q| of the batch (no gradient), as TD3+BC's lambda does, so the "
+        "hypergradient's scale does not depend on the reward units",
+        True,
+    )
+    normalize_weights: bool = doc(
+        "divide weights by their batch mean so J_BC^w keeps BC's scale and the trivial "
+        "all-zero solution (Section 4.3) cannot occur",
+        True,
+    )
+    meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
+    meta_use_action: bool = doc("feed the action to the meta network", True)
+    meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
+    hypergradient: str = doc("closed-form (JVP) or autodiff (unrolled inner step)", "closed-form")
+    schedule: str = doc("two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase")
+    value_steps: int = doc("value-phase steps K1 of Algorithm 1; 0 means as many as K2", 0)
+
+
+def standardize(x: jax.Array) -> jax.Array:
+    return (x - jnp.mean(x)) / (jnp.std(x) + 1e-6)
+
+
+def meta_inputs(batch: Batch, q: jax.Array, cfg: VACOConfig) -> jax.Array:
+    """The meta network's input: the chosen subset of ``(s, a, Q)``, with Q standardised over
+    the batch so its scale does not depend on the reward units."""
+    parts = []
+    if cfg.meta_use_state:
+        parts.append(batch.observations)
+    if cfg.meta_use_action:
+        parts.append(batch.actions)
+    if cfg.meta_use_q:
+        parts.append(standardize(q)[:, None])
+    return jax.lax.stop_gradient(jnp.concatenate(parts, axis=-1))
+
+
+def noise_sigma(progress: jax.Array, cfg: VACOConfig) -> jax.Array:
+    """sigma at ``progress`` in [0, 1] of the bi-level phase."""
+    p = jnp.clip(progress, 0.0, 1.0)
+    if cfg.noise_schedule == "linear":
+        return cfg.noise_max * (1.0 - p)
+    if cfg.noise_schedule == "cosine":
+        return cfg.noise_max * 0.5 * (1.0 + jnp.cos(jnp.pi * p))
+    return jnp.asarray(cfg.noise_max)
+
+
+def virtual_step(
+    policy_apply: Callable[..., jax.Array],
+    params: Any,
+    batch: Batch,
+    weights: jax.Array,
+    eta: float,
+) -> Any:
+    """``phi' = phi - eta * grad_phi J_BC^w(phi)``: differentiable in ``weights``."""
+    grads = jax.grad(
+        lambda p: weighted_bc_loss(policy_apply(p, batch.observations), batch.actions, weights)
+    )(params)
+    return jax.tree_util.tree_map(lambda p, g: p - eta * g, params, grads)
+
+
+def outer_objective(
+    policy_apply: Callable[..., jax.Array],
+    q_fn: Callable[..., jax.Array],
+    params: Any,
+    batch: Batch,
+    noisy_obs: jax.Array,
+    q_scale: jax.Array,
+) -> jax.Array:
+    """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``."""
+    return -jnp.mean(q_fn(batch.observations, policy_apply(params, noisy_obs))) / q_scale
+
+
+WeightFn = Callable[[Any], jax.Array]
+
+
+def hypergradient_autodiff(
+    weight_fn: WeightFn,
+    meta_params: Any,
+    policy_apply: Callable[..., jax.Array],
+    q_fn: Callable[..., jax.Array],
+    policy_params: Any,
+    batch: Batch,
+    noisy_obs: jax.Array,
+    q_scale: jax.Array,
+    eta: float,
+) -> tuple[jax.Array, Any]:
+    """Reference: differentiate ``J(phi'(alpha))`` through the unrolled virtual step."""
+
+    def objective(alpha: Any) -> jax.Array:
+        phi_prime = virtual_step(policy_apply, policy_params, batch, weight_fn(alpha), eta)
+        return outer_objective(policy_apply, q_fn, phi_prime, batch, noisy_obs, q_scale)
+
+    return jax.value_and_grad(objective)(meta_params)
+
+
+def hypergradient_closed_form(
+    weight_fn: WeightFn,
+    meta_params: Any,
+    policy_apply: Callable[..., jax.Array],
+    q_fn: Callable[..., jax.Array],
+    policy_params: Any,
+    batch: Batch,
+    noisy_obs: jax.Array,
+    q_scale: jax.Array,
+    eta: float,
+) -> tuple[jax.Array, Any]:
+    """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP)."""
+    weights, weight_vjp = jax.vjp(weight_fn, meta_params)
+    phi_prime = virtual_step(policy_apply, policy_params, batch, weights, eta)
+    value, grad_j = jax.value_and_grad(
+        lambda p: outer_objective(policy_apply, q_fn, p, batch, noisy_obs, q_scale)
+    )(phi_prime)
+
+    def losses(p: Any) -> jax.Array:
+        return per_sample_bc_losses(policy_apply(p, batch.observations), batch.actions)
+
+    _, inner_products = jax.jvp(losses, (policy_params,), (grad_j,))
+    cotangent = -(eta / weights.shape[0]) * inner_products
+    (grad_alpha,) = weight_vjp(cotangent)
+    return value, grad_alpha
+
+
+HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
+
+
+class VACO:
+    name = "vaco"
+
+    def __init__(self, config: VACOConfig, obs_dim: int, act_dim: int) -> None:
+        if config.hypergradient not in HYPERGRADIENTS:
+            raise VacoError(
+                f"unknown hypergradient '{config.hypergradient}'; use closed-form or autodiff"
+            )
+        if config.schedule not in ("two-phase", "joint"):
+            raise VacoError(f"unknown schedule '{config.schedule}'; use two-phase or joint")
+        if config.noise_schedule not in NOISE_SCHEDULES:
+            raise VacoError(
+                f"unknown noise_schedule '{config.noise_schedule}'; use {', '.join(NOISE_SCHEDULES)}"
+            )
+        if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
+            raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.value = make_value(config)
+        self.policy = PolicyPart(config, act_dim)
+        self.meta = MetaScorer(hidden_sizes(config.hidden, config.n_layers))
+        self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
+        self.meta_in_dim = (
+            obs_dim * config.meta_use_state
+            + act_dim * config.meta_use_action
+            + int(config.meta_use_q)
+        )
+
+    def init(self, key: jax.Array) -> State:
+        kv, kp, km = jax.random.split(key, 3)
+        meta_params = self.meta.init(km, jnp.zeros((1, self.meta_in_dim)))
+        return {
+            **self.value.init(kv, self.obs_dim, self.act_dim),
+            **self.policy.init(kp, self.obs_dim),
+            "meta": init_net(self.meta_opt, meta_params),
+            "bilevel_step": jnp.zeros((), jnp.int32),
+        }
+
+    def weight_fn(self, x: jax.Array) -> WeightFn:
+        def weights(meta_params: Any) -> jax.Array:
+            w = self.meta.apply(meta_params, x)
+            return w / jnp.mean(w) if self.config.normalize_weights else w
+
+        return weights
+
+    def q_fn(self, critic_params: Any) -> Callable[[jax.Array, jax.Array], jax.Array]:
+        return lambda obs, act: self.value.min_q(critic_params, obs, act)
+
+    def bilevel_update(
+        self, state: State, batch: Batch, key: jax.Array, total: int
+    ) -> tuple[State, Metrics]:
+        cfg = self.config
+        critic_params = jax.lax.stop_gradient(state["critic"].params)
+        q_fn = self.q_fn(critic_params)
+        q_data = q_fn(batch.observations, batch.actions)
+        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg))
+        sigma = noise_sigma(state["bilevel_step"] / max(total, 1), cfg)
+        obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
+        noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
+            key, batch.observations.shape
+        )
+        q_scale = jnp.mean(jnp.abs(q_data)) + 1e-6 if cfg.outer_q_normalize else jnp.asarray(1.0)
+        q_scale = jax.lax.stop_gradient(q_scale)
+
+        meta_params = state["meta"].params
+        outer, grad_alpha = HYPERGRADIENTS[cfg.hypergradient](
+            weight_fn,
+            meta_params,
+            self.policy.net.apply,
+            q_fn,
+            state["policy"].params,
+            batch,
+            noisy_obs,
+            q_scale,
+            cfg.virtual_lr,
+        )
+        weights = jax.lax.stop_gradient(weight_fn(meta_params))
+        # Inner loop (Eq. 7): alpha fixed. Outer loop (Eq. 9): the hypergradient above was taken
+        # at the same phi_{t-1}, so both use the step's starting point as Eq. 8 does.
+        state, inner = self.policy.weighted_step(state, batch, weights)
+        meta = apply_grads(self.meta_opt, state["meta"], grad_alpha)
+        pred = self.policy.net.apply(state["policy"].params, batch.observations)
+        rms = tree_rms(grad_alpha)
+        metrics = {
+            **inner,
+            "outer_q": -outer * q_scale,
+            "q_policy": jnp.mean(q_fn(batch.observations, pred)),
+            "bc_mse": jnp.mean(per_sample_bc_losses(pred, batch.actions)),
+            "weight_mean": jnp.mean(weights),
+            "weight_std": jnp.std(weights),
+            "weight_min": jnp.min(weights),
+            "weight_max": jnp.max(weights),
+            "weight_ess": jnp.sum(weights) ** 2 / (weights.shape[0] * jnp.sum(weights**2)),
+            "hypergrad_norm": global_norm(grad_alpha),
+            "hypergrad_rms": rms,
+            "hypergrad_rms_over_eps": rms / cfg.meta_adam_eps,
+            "sigma": sigma,
+        }
+        return {**state, "meta": meta, "bilevel_step": state["bilevel_step"] + 1}, metrics
+
+    def value_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        del key
+        return self.value.update(state, batch)
+
+    def phases(self, steps: int) -> list[Phase]:
+        if self.config.schedule == "joint":
+
+            def joint(state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+                state, value_metrics = self.value.update(state, batch)
+                state, bilevel_metrics = self.bilevel_update(state, batch, key, steps)
+                return state, {**value_metrics, **bilevel_metrics}
+
+            return [Phase("joint", steps, joint)]
+
+        def bilevel(state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+            return self.bilevel_update(state, batch, key, steps)
+
+        k1 = self.config.value_steps or steps
+        return [Phase("value", k1, self.value_update), Phase("bilevel", steps, bilevel)]
+
+    def act(self, state: State, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state["policy"].params, obs)
+
+    def weights_for(self, state: State, batch: Batch) -> jax.Array:
+        """The learned weights of a batch (for analysis; not used at test time)."""
+        q = self.value.min_q(state["critic"].params, batch.observations, batch.actions)
+        return self.weight_fn(meta_inputs(batch, q, self.config))(state["meta"].params)

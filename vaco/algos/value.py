@@ -1,0 +1,114 @@
+"""IQL's in-sample value learning (Kostrikov et al., 2022), shared by IQL, VACO and the
+heuristic-weighted BC variants.
+
+- ``V`` by expectile regression on the target critic's min-Q:
+  ``L_V = E[|tau - 1(u < 0)| u^2]``, ``u = min(Q1', Q2')(s, a) - V(s)``.
+- ``Q`` regressed on ``r + gamma * (1 - terminal) * V(s')`` (both twins).
+- Polyak-averaged targets.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import optax
+
+from vaco.algos.base import (
+    Metrics,
+    Net,
+    State,
+    apply_grads,
+    copy_params,
+    init_net,
+    make_optimizer,
+    polyak,
+)
+from vaco.data.sampling import Batch
+from vaco.nets import TwinQ, ValueNet, hidden_sizes
+
+
+def expectile_loss(diff: jax.Array, expectile: float) -> jax.Array:
+    """``mean(|tau - 1(diff < 0)| * diff^2)``."""
+    weight = jnp.where(diff > 0, expectile, 1.0 - expectile)
+    return jnp.mean(weight * diff**2)
+
+
+def td_target(batch: Batch, next_v: jax.Array, discount: float) -> jax.Array:
+    return batch.rewards + discount * (1.0 - batch.dones) * next_v
+
+
+def twin_q_loss(q1: jax.Array, q2: jax.Array, target: jax.Array) -> jax.Array:
+    return jnp.mean((q1 - target) ** 2) + jnp.mean((q2 - target) ** 2)
+
+
+class IQLValue:
+    """The value half of IQL: owns ``critic``, ``critic_target`` and ``value`` in the state."""
+
+    def __init__(
+        self,
+        hidden: int,
+        n_layers: int,
+        lr: float,
+        eps: float,
+        weight_decay: float,
+        discount: float,
+        tau: float,
+        expectile: float,
+    ) -> None:
+        sizes = hidden_sizes(hidden, n_layers)
+        self.critic = TwinQ(sizes)
+        self.value = ValueNet(sizes)
+        self.opt = make_optimizer(lr, eps, weight_decay)
+        self.discount, self.tau, self.expectile = discount, tau, expectile
+
+    def init(self, key: jax.Array, obs_dim: int, act_dim: int) -> State:
+        kq, kv = jax.random.split(key)
+        obs, act = jnp.zeros((1, obs_dim)), jnp.zeros((1, act_dim))
+        critic_params = self.critic.init(kq, obs, act)
+        value_params = self.value.init(kv, obs)
+        return {
+            "critic": init_net(self.opt, critic_params),
+            "critic_target": copy_params(critic_params),
+            "value": init_net(self.opt, value_params),
+        }
+
+    def min_q(self, critic_params: object, obs: jax.Array, act: jax.Array) -> jax.Array:
+        q1, q2 = self.critic.apply(critic_params, obs, act)
+        return jnp.minimum(q1, q2)
+
+    def update(self, state: State, batch: Batch) -> tuple[State, Metrics]:
+        target_q = self.min_q(state["critic_target"], batch.observations, batch.actions)
+
+        def v_loss(params: object) -> tuple[jax.Array, jax.Array]:
+            v = self.value.apply(params, batch.observations)
+            return expectile_loss(target_q - v, self.expectile), v
+
+        (vl, v), vg = jax.value_and_grad(v_loss, has_aux=True)(state["value"].params)
+        value = apply_grads(self.opt, state["value"], vg)
+
+        next_v = self.value.apply(value.params, batch.next_observations)
+        target = jax.lax.stop_gradient(td_target(batch, next_v, self.discount))
+
+        def q_loss(params: object) -> tuple[jax.Array, jax.Array]:
+            q1, q2 = self.critic.apply(params, batch.observations, batch.actions)
+            return twin_q_loss(q1, q2, target), q1
+
+        (ql, q1), qg = jax.value_and_grad(q_loss, has_aux=True)(state["critic"].params)
+        critic = apply_grads(self.opt, state["critic"], qg)
+        new = {
+            **state,
+            "value": value,
+            "critic": critic,
+            "critic_target": polyak(state["critic_target"], critic.params, self.tau),
+        }
+        metrics = {
+            "value_loss": vl,
+            "critic_loss": ql,
+            "v_mean": jnp.mean(v),
+            "q_mean": jnp.mean(q1),
+            "value_grad_norm": optax.global_norm(vg),
+        }
+        return new, metrics
+
+
+__all__ = ["IQLValue", "Net", "expectile_loss", "td_target", "twin_q_loss"]

@@ -1,0 +1,82 @@
+"""Heuristic-weighted BC on the same IQL critic (paper, Section 5.4 and Figure 3).
+
+Value phase: IQL value learning. Policy phase: the critic is frozen and the policy minimises
+Eq. 5 with fixed heuristic weights instead of a learned meta network:
+
+- ``value``: weights from the critic scaled by the reciprocal of its mean magnitude, as in
+  TD3+BC's ``lambda = 1 / mean|Q|``: ``w_i = clip(Q_i / mean_j |Q_j|, 0, max_weight)``, so
+  larger values get larger weights. The paper does not spell the formula out; this is our
+  reading of "the reciprocal of value as weight (13)".
+- ``awr``: IQL's advantage weights ``min(exp(beta * (Q - V)), max_weight)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+
+from vaco.algos.base import Metrics, Phase, State, doc
+from vaco.algos.bc import PolicyPart
+from vaco.algos.iql import ValueConfig, awr_weights, make_value
+from vaco.data.sampling import Batch
+
+
+def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
+    scale = 1.0 / (jnp.mean(jnp.abs(q)) + 1e-8)
+    return jax.lax.stop_gradient(jnp.clip(q * scale, 0.0, max_weight))
+
+
+@dataclass(frozen=True)
+class WeightedBCConfig(ValueConfig):
+    """BC weighted by a fixed heuristic of a frozen IQL critic."""
+
+    weighting: str = doc("heuristic: value (Q / mean|Q|) or awr (exp(beta * A))", "awr")
+    beta: float = doc("inverse temperature of AWR weights", 3.0)
+    max_weight: float = doc("clip of the weights", 100.0)
+    value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)
+
+
+class WeightedBC:
+    name = "weighted-bc"
+
+    def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:
+        if config.weighting not in ("value", "awr"):
+            from vaco.errors import VacoError
+
+            raise VacoError(f"unknown weighting '{config.weighting}'; use value or awr")
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.value = make_value(config)
+        self.policy = PolicyPart(config, act_dim)
+
+    def init(self, key: jax.Array) -> State:
+        kv, kp = jax.random.split(key)
+        return {
+            **self.value.init(kv, self.obs_dim, self.act_dim),
+            **self.policy.init(kp, self.obs_dim),
+        }
+
+    def value_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        del key
+        return self.value.update(state, batch)
+
+    def weights(self, state: State, batch: Batch) -> jax.Array:
+        q = self.value.min_q(state["critic"].params, batch.observations, batch.actions)
+        if self.config.weighting == "value":
+            return value_weights(q, self.config.max_weight)
+        v = self.value.value.apply(state["value"].params, batch.observations)
+        return awr_weights(q, v, self.config.beta, self.config.max_weight)
+
+    def policy_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        del key
+        weights = self.weights(state, batch)
+        state, metrics = self.policy.weighted_step(state, batch, weights)
+        return state, {**metrics, "weight_mean": jnp.mean(weights), "weight_std": jnp.std(weights)}
+
+    def phases(self, steps: int) -> list[Phase]:
+        k1 = self.config.value_steps or steps
+        return [Phase("value", k1, self.value_update), Phase("policy", steps, self.policy_update)]
+
+    def act(self, state: State, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state["policy"].params, obs)

@@ -1,0 +1,30 @@
+"""Datasets: one in-memory type, readers for D4RL hdf5 and Minari, a writer, preprocessing,
+reference scores and compiled minibatch sampling."""
+
+from vaco.data.d4rl import read_hdf5, write_hdf5
+from vaco.data.dataset import Dataset, DatasetInfo, check_env_compat
+from vaco.data.minari_io import read_minari
+from vaco.data.preprocess import Preprocessing, fit_preprocessing
+from vaco.data.sampling import Batch, device_arrays, sample_batch
+from vaco.data.scores import D4RL_REFERENCE_SCORES, normalized_score, reference_scores
+from vaco.data.sources import BUILTIN_DATASETS, load_dataset, projectile_dataset
+
+__all__ = [
+    "BUILTIN_DATASETS",
+    "D4RL_REFERENCE_SCORES",
+    "Batch",
+    "Dataset",
+    "DatasetInfo",
+    "Preprocessing",
+    "check_env_compat",
+    "device_arrays",
+    "fit_preprocessing",
+    "load_dataset",
+    "normalized_score",
+    "projectile_dataset",
+    "read_hdf5",
+    "read_minari",
+    "reference_scores",
+    "sample_batch",
+    "write_hdf5",
+]

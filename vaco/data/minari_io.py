@@ -1,0 +1,112 @@
+"""Read Minari datasets by id into vaco's `Dataset`.
+
+Local datasets are looked up under ``MINARI_DATASETS_PATH`` (Minari's default is
+``~/.minari/datasets``); a dataset that is not local is downloaded when ``download`` is true
+and the machine has network. Minari is an optional extra: ``pip install 'vaco[minari]'``.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+from vaco.data.dataset import Dataset, DatasetInfo, as_float32
+from vaco.errors import VacoError
+
+
+def _minari() -> Any:
+    try:
+        import minari
+    except ImportError as exc:
+        raise VacoError("Minari is not installed; run: pip install 'vaco[minari]'") from exc
+    return minari
+
+
+def is_local_minari_id(spec: str) -> bool:
+    """True when ``spec`` names a Minari dataset already on this machine."""
+    try:
+        minari = _minari()
+    except VacoError:
+        return False
+    return spec in minari.list_local_datasets()
+
+
+def read_minari(dataset_id: str, download: bool = True) -> Dataset:
+    """Flatten every episode of a Minari dataset into transitions.
+
+    Minari stores ``T + 1`` observations per episode of ``T`` steps: row ``t`` is the state
+    before step ``t`` and row ``t + 1`` the state after it, so ``s = obs[:-1]`` and
+    ``s' = obs[1:]``. Terminations and truncations map to vaco's terminals and timeouts.
+    Values are cast to float32. The environment id and reference scores come from the
+    dataset's metadata (the evaluation env spec when present).
+    """
+    minari = _minari()
+    try:
+        ds = minari.load_dataset(dataset_id, download=download)
+    except Exception as exc:  # Minari raises several types for a missing or unreachable id
+        raise VacoError(
+            f"{dataset_id}: could not load Minari dataset ({type(exc).__name__}: {exc}); "
+            "check the id with `minari list local` / `minari list remote`, or your network"
+        ) from exc
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in _KEYS}
+    starts, count = [], 0
+    for ep in ds.iterate_episodes():
+        obs = ep.observations
+        if not isinstance(obs, np.ndarray):
+            raise VacoError(
+                f"{dataset_id}: observations are a {type(obs).__name__}, not an array; "
+                "vaco supports Box observation spaces (flatten dict observations first)"
+            )
+        t = len(ep.actions)
+        if t == 0:
+            continue
+        starts.append(count)
+        count += t
+        parts["observations"].append(as_float32(dataset_id, "observations", obs[:-1]))
+        parts["next_observations"].append(as_float32(dataset_id, "next_observations", obs[1:]))
+        parts["actions"].append(as_float32(dataset_id, "actions", ep.actions))
+        parts["rewards"].append(as_float32(dataset_id, "rewards", ep.rewards))
+        parts["terminals"].append(as_float32(dataset_id, "terminals", ep.terminations))
+        parts["timeouts"].append(as_float32(dataset_id, "timeouts", ep.truncations))
+    if not starts:
+        raise VacoError(f"{dataset_id}: the Minari dataset has no steps; record some episodes")
+    arrays = {k: np.concatenate(v) for k, v in parts.items()}
+    arrays["timeouts"] = np.where(arrays["terminals"] > 0, 0.0, arrays["timeouts"]).astype(
+        np.float32
+    )
+    return Dataset(
+        **arrays, episode_starts=np.asarray(starts, np.int64), info=_info(dataset_id, ds)
+    )
+
+
+_KEYS = ("observations", "actions", "rewards", "next_observations", "terminals", "timeouts")
+
+
+def _info(dataset_id: str, ds: Any) -> DatasetInfo:
+    meta = dict(ds.storage.metadata)
+
+    def spec_id(key: str) -> str | None:
+        value = meta.get(key)
+        if isinstance(value, str):
+            try:
+                return str(json.loads(value)["id"])
+            except (ValueError, KeyError):
+                return None
+        return getattr(value, "id", None)
+
+    env_id = spec_id("eval_env_spec") or spec_id("env_spec")
+    ref_min, ref_max = meta.get("ref_min_score"), meta.get("ref_max_score")
+    return DatasetInfo(
+        name=dataset_id,
+        env_id=env_id,
+        ref_min_score=None if ref_min is None else float(ref_min),
+        ref_max_score=None if ref_max is None else float(ref_max),
+        tier=None,
+        source="minari",
+        extra={
+            "algorithm_name": meta.get("algorithm_name"),
+            "minari_version": meta.get("minari_version"),
+        },
+    )

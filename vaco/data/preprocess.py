@@ -1,0 +1,102 @@
+"""Preprocessing computed from a dataset and stored with every run, so that evaluation
+applies exactly what training saw.
+
+- State normalisation (TD3+BC): ``(s - mean) / std`` with per-dimension statistics of the
+  dataset's observations (``std + 1e-3`` as in TD3+BC, so constant dimensions stay finite).
+- Reward conventions: ``locomotion`` is IQL's ``r * 1000 / (max_return - min_return)`` over
+  episode returns; ``antmaze`` is IQL's ``r - 1``; ``none`` leaves rewards alone. ``auto``
+  picks ``antmaze`` for AntMaze, ``locomotion`` for the MuJoCo locomotion families
+  (hopper, halfcheetah, walker2d, ant; matched on whole name parts, so ``Hopper-v5`` is
+  scaled too, unlike CORL's lower-case match) and ``none`` otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from vaco.data.dataset import Dataset
+from vaco.data.scores import env_family
+from vaco.errors import VacoError
+
+RewardMode = Literal["auto", "none", "locomotion", "antmaze"]
+LOCOMOTION_FAMILIES = ("hopper", "halfcheetah", "walker2d", "ant")
+STD_EPS = 1e-3
+
+
+@dataclass(frozen=True)
+class Preprocessing:
+    obs_mean: list[float]
+    obs_std: list[float]
+    reward_mode: str
+    reward_scale: float
+    reward_shift: float
+
+    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        mean = np.asarray(self.obs_mean, np.float32)
+        std = np.asarray(self.obs_std, np.float32)
+        return ((np.asarray(obs, np.float32) - mean) / std).astype(np.float32)
+
+    def transform_rewards(self, rewards: np.ndarray) -> np.ndarray:
+        return (rewards * self.reward_scale + self.reward_shift).astype(np.float32)
+
+    def apply(self, dataset: Dataset) -> Dataset:
+        return dataset.replace(
+            observations=self.normalize_obs(dataset.observations),
+            next_observations=self.normalize_obs(dataset.next_observations),
+            rewards=self.transform_rewards(dataset.rewards),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Preprocessing:
+        return cls(**data)
+
+
+def resolve_reward_mode(mode: str, dataset: Dataset) -> str:
+    if mode not in ("auto", "none", "locomotion", "antmaze"):
+        raise VacoError(f"unknown reward mode '{mode}'; use auto, none, locomotion or antmaze")
+    if mode != "auto":
+        return mode
+    family = None
+    for name in (dataset.info.env_id, dataset.info.name):
+        family = family or env_family(name)
+    if family == "antmaze":
+        return "antmaze"
+    if family in LOCOMOTION_FAMILIES:
+        return "locomotion"
+    return "none"
+
+
+def fit_preprocessing(dataset: Dataset, normalize_states: bool, reward_mode: str) -> Preprocessing:
+    """Statistics for ``dataset`` under the chosen conventions."""
+    if normalize_states:
+        mean = dataset.observations.mean(axis=0)
+        std = dataset.observations.std(axis=0) + STD_EPS
+    else:
+        mean = np.zeros(dataset.obs_dim, np.float32)
+        std = np.ones(dataset.obs_dim, np.float32)
+    mode = resolve_reward_mode(reward_mode, dataset)
+    scale, shift = 1.0, 0.0
+    if mode == "locomotion":
+        returns = dataset.episode_returns
+        spread = float(returns.max() - returns.min())
+        if spread <= 0:
+            raise VacoError(
+                f"{dataset.info.name}: all episode returns are equal, so locomotion reward "
+                "scaling is undefined; use --set reward_mode=none"
+            )
+        scale = 1000.0 / spread
+    elif mode == "antmaze":
+        shift = -1.0
+    return Preprocessing(
+        obs_mean=[float(x) for x in mean],
+        obs_std=[float(x) for x in std],
+        reward_mode=mode,
+        reward_scale=scale,
+        reward_shift=shift,
+    )

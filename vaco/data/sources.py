@@ -1,0 +1,56 @@
+"""Resolve a dataset SPEC (an hdf5 path, a built-in name or a Minari id) to a `Dataset`."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from vaco.data.d4rl import read_hdf5
+from vaco.data.dataset import Dataset, DatasetInfo
+from vaco.data.minari_io import is_local_minari_id, read_minari
+from vaco.envs import projectile
+from vaco.errors import VacoError
+
+
+def projectile_dataset(seed: int = 0) -> Dataset:
+    """The paper's projectile dataset (Appendix I): 500 heights x 4 random angles."""
+    arrays = projectile.projectile_arrays(seed=seed)
+    n = len(arrays["rewards"])
+    return Dataset(
+        **arrays,
+        episode_starts=np.arange(n, dtype=np.int64),
+        info=DatasetInfo(
+            name="projectile",
+            env_id=projectile.PROJECTILE_ENV_ID,
+            ref_min_score=0.0,
+            ref_max_score=projectile.mean_optimal_distance(),
+            tier="random",
+            source="builtin",
+            extra={
+                "seed": seed,
+                "how": "500 uniform heights x 4 uniform angles (paper, Appendix I)",
+            },
+        ),
+    )
+
+
+BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {"projectile": projectile_dataset}
+
+
+def load_dataset(spec: str, download: bool = True) -> Dataset:
+    """Load ``spec``: a built-in name, a path to a D4RL-layout hdf5 file, or a Minari id."""
+    if spec in BUILTIN_DATASETS:
+        return BUILTIN_DATASETS[spec]()
+    path = Path(spec)
+    if path.exists() or path.suffix in (".hdf5", ".h5"):
+        return read_hdf5(path)
+    if is_local_minari_id(spec):
+        return read_minari(spec, download=False)
+    if "/" in spec or "-v" in spec:
+        return read_minari(spec, download=download)
+    raise VacoError(
+        f"{spec}: not a file, a built-in dataset ({', '.join(BUILTIN_DATASETS)}) or a Minari id; "
+        "check the spelling"
+    )

@@ -1,0 +1,75 @@
+"""Networks (Table 7): 3-layer MLPs (two hidden layers of 256 ReLU units and a linear output).
+
+Flax's linen modules are used for their pure ``init`` / ``apply`` split: parameters are plain
+nested dicts, which keeps updates pure, makes ``vmap`` over seeds trivial and lets checkpoints
+be flat arrays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+
+
+class MLP(nn.Module):
+    hidden: Sequence[int]
+    out: int
+
+    @nn.compact
+    def __call__(self, x: jax.Array) -> jax.Array:
+        for width in self.hidden:
+            x = nn.relu(nn.Dense(width)(x))
+        return nn.Dense(self.out)(x)
+
+
+class Policy(nn.Module):
+    """Deterministic policy, tanh-squashed into the [-1, 1] action box."""
+
+    hidden: Sequence[int]
+    act_dim: int
+
+    @nn.compact
+    def __call__(self, obs: jax.Array) -> jax.Array:
+        return jnp.tanh(MLP(self.hidden, self.act_dim)(obs))
+
+
+class TwinQ(nn.Module):
+    """Two independent Q-networks on ``concat(s, a)``; returns ``(q1, q2)``, each (B,)."""
+
+    hidden: Sequence[int]
+
+    @nn.compact
+    def __call__(self, obs: jax.Array, act: jax.Array) -> tuple[jax.Array, jax.Array]:
+        x = jnp.concatenate([obs, act], axis=-1)
+        q1 = MLP(self.hidden, 1, name="q1")(x)[..., 0]
+        q2 = MLP(self.hidden, 1, name="q2")(x)[..., 0]
+        return q1, q2
+
+
+class ValueNet(nn.Module):
+    hidden: Sequence[int]
+
+    @nn.compact
+    def __call__(self, obs: jax.Array) -> jax.Array:
+        return MLP(self.hidden, 1)(obs)[..., 0]
+
+
+class MetaScorer(nn.Module):
+    """The meta-scoring network ``w_alpha(s, a, Q)``: an MLP with a softplus (positive) output.
+
+    Which inputs it sees (state, action, Q) is decided by the caller, which concatenates them.
+    """
+
+    hidden: Sequence[int]
+
+    @nn.compact
+    def __call__(self, x: jax.Array) -> jax.Array:
+        return nn.softplus(MLP(self.hidden, 1)(x)[..., 0])
+
+
+def hidden_sizes(width: int, n_layers: int) -> tuple[int, ...]:
+    """Hidden widths of an MLP with ``n_layers`` linear layers in all."""
+    return (width,) * (n_layers - 1)
