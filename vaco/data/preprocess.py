@@ -33,6 +33,8 @@ class Preprocessing:
     reward_mode: str
     reward_scale: float
     reward_shift: float
+    action_low: list[float]
+    action_high: list[float]
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
         mean = np.asarray(self.obs_mean, np.float32)
@@ -42,10 +44,27 @@ class Preprocessing:
     def transform_rewards(self, rewards: np.ndarray) -> np.ndarray:
         return (rewards * self.reward_scale + self.reward_shift).astype(np.float32)
 
+    def unit_actions(self, actions: np.ndarray) -> np.ndarray:
+        """Environment actions -> the policy's [-1, 1] box."""
+        low, high = (
+            np.asarray(self.action_low, np.float32),
+            np.asarray(self.action_high, np.float32),
+        )
+        return np.clip(2.0 * (actions - low) / (high - low) - 1.0, -1.0, 1.0).astype(np.float32)
+
+    def env_actions(self, unit: np.ndarray) -> np.ndarray:
+        """The policy's [-1, 1] actions -> environment actions."""
+        low, high = (
+            np.asarray(self.action_low, np.float32),
+            np.asarray(self.action_high, np.float32),
+        )
+        return (low + (np.asarray(unit, np.float32) + 1.0) * 0.5 * (high - low)).astype(np.float32)
+
     def apply(self, dataset: Dataset) -> Dataset:
         return dataset.replace(
             observations=self.normalize_obs(dataset.observations),
             next_observations=self.normalize_obs(dataset.next_observations),
+            actions=self.unit_actions(dataset.actions),
             rewards=self.transform_rewards(dataset.rewards),
         )
 
@@ -72,8 +91,25 @@ def resolve_reward_mode(mode: str, dataset: Dataset) -> str:
     return "none"
 
 
-def fit_preprocessing(dataset: Dataset, normalize_states: bool, reward_mode: str) -> Preprocessing:
-    """Statistics for ``dataset`` under the chosen conventions."""
+def fit_preprocessing(
+    dataset: Dataset,
+    normalize_states: bool,
+    reward_mode: str,
+    action_bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Preprocessing:
+    """Statistics for ``dataset`` under the chosen conventions.
+
+    Actions are mapped to the policy's [-1, 1] box with ``action_bounds`` (the environment's
+    action space); without them, data already inside [-1, 1] is left alone and other data is
+    scaled by its per-dimension min and max.
+    """
+    if action_bounds is not None:
+        low, high = (np.asarray(b, np.float64).reshape(-1) for b in action_bounds)
+    elif np.all(np.abs(dataset.actions) <= 1.0):
+        low, high = -np.ones(dataset.act_dim), np.ones(dataset.act_dim)
+    else:
+        low, high = dataset.actions.min(axis=0), dataset.actions.max(axis=0)
+        high = np.where(high > low, high, low + 1.0)
     if normalize_states:
         mean = dataset.observations.mean(axis=0)
         std = dataset.observations.std(axis=0) + STD_EPS
@@ -99,4 +135,6 @@ def fit_preprocessing(dataset: Dataset, normalize_states: bool, reward_mode: str
         reward_mode=mode,
         reward_scale=scale,
         reward_shift=shift,
+        action_low=[float(x) for x in low],
+        action_high=[float(x) for x in high],
     )

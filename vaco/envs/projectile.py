@@ -94,7 +94,7 @@ class ProjectileEnv(gym.Env[np.ndarray, np.ndarray]):
 
 def register() -> None:
     if PROJECTILE_ENV_ID not in gym.registry:
-        gym.register(id=PROJECTILE_ENV_ID, entry_point="vaco.envs.projectile:ProjectileEnv", max_episode_steps=1)
+        gym.register(id=PROJECTILE_ENV_ID, entry_point="vaco.envs.projectile:ProjectileEnv")
 
 
 def projectile_arrays(

@@ -1,0 +1,192 @@
+"""Tier 1: each loss against a hand-computed value, and the VACO hypergradient three ways."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from vaco.algos import ALGORITHMS, make_algorithm, make_config
+from vaco.algos.bc import bc_loss, per_sample_bc_losses, weighted_bc_loss
+from vaco.algos.iql import awr_weights
+from vaco.algos.td3 import td3_actor_loss, td3bc_actor_loss
+from vaco.algos.vaco import (
+    VACOConfig,
+    hypergradient_autodiff,
+    hypergradient_closed_form,
+    meta_inputs,
+    noise_sigma,
+    outer_objective,
+    virtual_step,
+)
+from vaco.algos.value import expectile_loss, td_target, twin_q_loss
+from vaco.algos.weighted import value_weights
+from vaco.data.sampling import Batch
+from vaco.errors import VacoError
+from vaco.nets import MetaScorer, Policy, TwinQ
+
+
+def test_expectile_loss() -> None:
+    assert float(expectile_loss(jnp.array([1.0, -2.0]), 0.7)) == pytest.approx(
+        (0.7 * 1 + 0.3 * 4) / 2
+    )
+
+
+def test_bc_losses() -> None:
+    pred = jnp.array([[0.0, 0.0], [1.0, 1.0]])
+    act = jnp.array([[1.0, 0.0], [0.0, 0.0]])
+    assert np.allclose(per_sample_bc_losses(pred, act), [1.0, 2.0])
+    assert float(bc_loss(pred, act)) == pytest.approx(1.5)
+    assert float(weighted_bc_loss(pred, act, jnp.array([2.0, 1.0]))) == pytest.approx(2.0)
+
+
+def test_td_target_and_twin_q_loss() -> None:
+    batch = Batch(
+        jnp.zeros((2, 1)),
+        jnp.zeros((2, 1)),
+        jnp.array([1.0, 1.0]),
+        jnp.zeros((2, 1)),
+        jnp.array([0.0, 1.0]),
+    )
+    assert np.allclose(td_target(batch, jnp.array([2.0, 2.0]), 0.99), [2.98, 1.0])
+    loss = twin_q_loss(jnp.array([1.0, 2.0]), jnp.array([0.0, 0.0]), jnp.array([1.0, 1.0]))
+    assert float(loss) == pytest.approx(1.5)
+
+
+def test_awr_and_value_weights() -> None:
+    w = awr_weights(jnp.array([1.0, 0.0, 2.0]), jnp.zeros(3), beta=3.0, max_weight=100.0)
+    assert np.allclose(w, [np.exp(3.0), 1.0, 100.0], rtol=1e-6)
+    assert np.allclose(value_weights(jnp.array([1.0, -1.0, 2.0]), 100.0), [0.75, 0.0, 1.5])
+
+
+def test_td3_actor_losses() -> None:
+    q = jnp.array([1.0, 3.0])
+    pred, act = jnp.array([[0.5], [0.0]]), jnp.array([[0.0], [0.0]])
+    assert float(td3_actor_loss(q)) == pytest.approx(-2.0)
+    # lambda = 2.5 / mean|q| = 1.25; BC term = mean((pred - a)^2) = 0.125
+    assert float(td3bc_actor_loss(q, pred, act, 2.5)) == pytest.approx(-1.25 * 2.0 + 0.125)
+
+
+def test_noise_schedules() -> None:
+    cfg = VACOConfig()
+    assert float(noise_sigma(jnp.asarray(0.25), cfg)) == pytest.approx(0.75)
+    cos = VACOConfig(noise_schedule="cosine", noise_max=2.0)
+    assert float(noise_sigma(jnp.asarray(0.5), cos)) == pytest.approx(1.0)
+    assert float(noise_sigma(jnp.asarray(1.0), cfg)) == pytest.approx(0.0)
+
+
+def test_meta_inputs_select_and_standardise() -> None:
+    batch = Batch(
+        jnp.ones((4, 3)), jnp.zeros((4, 2)), jnp.zeros(4), jnp.zeros((4, 3)), jnp.zeros(4)
+    )
+    q = jnp.array([1.0, 2.0, 3.0, 4.0])
+    assert meta_inputs(batch, q, VACOConfig()).shape == (4, 6)
+    x = meta_inputs(batch, q, VACOConfig(meta_use_state=False, meta_use_action=False))
+    assert x.shape == (4, 1) and float(jnp.mean(x)) == pytest.approx(0.0, abs=1e-6)
+    assert float(jnp.std(x)) == pytest.approx(1.0, abs=1e-4)
+
+
+def _hyper_problem(key: jax.Array, hidden: int = 8) -> tuple:
+    obs_dim, act_dim, b = 3, 2, 16
+    k = jax.random.split(key, 6)
+    policy, critic, meta = (
+        Policy((hidden, hidden), act_dim),
+        TwinQ((hidden, hidden)),
+        MetaScorer((hidden, hidden)),
+    )
+    obs = jax.random.normal(k[0], (b, obs_dim))
+    batch = Batch(
+        obs, jnp.tanh(jax.random.normal(k[1], (b, act_dim))), jnp.zeros(b), obs, jnp.zeros(b)
+    )
+    phi = policy.init(k[2], obs)
+    theta = critic.init(k[3], obs, batch.actions)
+    x = jnp.concatenate([obs, batch.actions], axis=-1)
+    alpha = meta.init(k[4], x)
+    noisy = obs + 0.3 * jax.random.normal(k[5], obs.shape)
+
+    def q_fn(s: jax.Array, a: jax.Array) -> jax.Array:
+        q1, q2 = critic.apply(theta, s, a)
+        return jnp.minimum(q1, q2)
+
+    def weight_fn(params: object) -> jax.Array:
+        w = meta.apply(params, x)
+        return w / jnp.mean(w)
+
+    return weight_fn, alpha, policy.apply, q_fn, phi, batch, noisy
+
+
+def test_hypergradient_closed_form_matches_autodiff() -> None:
+    args = _hyper_problem(jax.random.PRNGKey(0), hidden=32)
+    for eta in (1e-3, 0.1):
+        v1, g1 = hypergradient_autodiff(*args, jnp.asarray(1.0), eta)
+        v2, g2 = hypergradient_closed_form(*args, jnp.asarray(1.0), eta)
+        assert float(v1) == pytest.approx(float(v2), rel=1e-6)
+        a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
+        assert float(jnp.linalg.norm(a)) > 0
+        assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
+
+
+def test_hypergradient_matches_central_finite_differences() -> None:
+    with jax.enable_x64(True):
+        weight_fn, alpha, apply, q_fn, phi, batch, noisy = _hyper_problem(jax.random.PRNGKey(1))
+        to64 = lambda t: jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64), t)  # noqa: E731
+        alpha, phi, batch, noisy = to64(alpha), to64(phi), Batch(*to64(tuple(batch))), to64(noisy)
+        eta, scale = 0.05, jnp.asarray(1.0)
+        _, grad = hypergradient_closed_form(
+            weight_fn, alpha, apply, q_fn, phi, batch, noisy, scale, eta
+        )
+        flat, unravel = jax.flatten_util.ravel_pytree(alpha)
+        direction = jax.random.normal(jax.random.PRNGKey(2), flat.shape, jnp.float64)
+
+        def objective(vec: jax.Array) -> jax.Array:
+            phi_prime = virtual_step(apply, phi, batch, weight_fn(unravel(vec)), eta)
+            return outer_objective(apply, q_fn, phi_prime, batch, noisy, scale)
+
+        h = 1e-5
+        fd = (objective(flat + h * direction) - objective(flat - h * direction)) / (2 * h)
+        analytic = jnp.dot(jax.flatten_util.ravel_pytree(grad)[0], direction)
+        assert abs(float(analytic)) > 1e-8
+        assert float(fd) == pytest.approx(float(analytic), rel=1e-5)
+
+
+def test_configs_and_overrides() -> None:
+    cfg = make_config("vaco", {"meta_lr": "1e-4", "normalize_weights": "false"})
+    assert cfg.meta_lr == 1e-4 and cfg.normalize_weights is False  # type: ignore[attr-defined]
+    assert make_config("vaco-no-q").meta_use_q is False  # type: ignore[attr-defined]
+    assert make_config("td3bc").normalize_states is True
+    defaults = make_config("iql")
+    assert (
+        defaults.hidden,
+        defaults.n_layers,
+        defaults.lr,
+        defaults.adam_eps,
+        defaults.discount,
+    ) == (256, 3, 3e-4, 1e-5, 0.99)
+    with pytest.raises(VacoError, match="unknown option 'nope'"):
+        make_config("vaco", {"nope": 1})
+    with pytest.raises(VacoError, match="not a valid float"):
+        make_config("vaco", {"meta_lr": "fast"})
+    with pytest.raises(VacoError, match="unknown algorithm"):
+        make_config("cql")
+    with pytest.raises(VacoError, match="at least one input"):
+        make_algorithm(
+            "vaco", 3, 2, {"meta_use_state": False, "meta_use_action": False, "meta_use_q": False}
+        )
+
+
+@pytest.mark.parametrize("name", list(ALGORITHMS))
+def test_every_update_is_pure_and_finite(name: str) -> None:
+    algo = make_algorithm(name, 3, 2, {"hidden": "16", "batch_size": "8"})
+    state = algo.init(jax.random.PRNGKey(0))
+    obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
+    batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
+    for phase in algo.phases(4):
+        new, metrics = phase.update(state, batch, jax.random.PRNGKey(2))
+        again, _ = phase.update(state, batch, jax.random.PRNGKey(2))
+        assert all(np.isfinite(float(v)) for v in metrics.values()), metrics
+        same = jax.tree_util.tree_map(lambda a, b: bool(jnp.array_equal(a, b)), new, again)
+        assert all(jax.tree_util.tree_leaves(same))
+        state = new
+    action = algo.act(state, obs)
+    assert action.shape == (8, 2) and float(jnp.max(jnp.abs(action))) <= 1.0

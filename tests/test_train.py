@@ -1,0 +1,307 @@
+"""Tier 2: every algorithm through `vaco train`, the run artifacts, resume after SIGKILL,
+failure handling and `vaco eval`."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import TINY, write_d4rl_file
+
+from vaco.algos import ALGORITHMS
+from vaco.cli import main
+from vaco.errors import VacoError
+
+TINY_SET = [arg for k, v in TINY.items() for arg in ("--set", f"{k}={v}")]
+
+
+def _train(out: Path, algo: str, *extra: str) -> int:
+    return main(
+        [
+            "train",
+            "--algo",
+            algo,
+            "--steps",
+            "40",
+            "--chunk",
+            "20",
+            "--seeds",
+            "0,1",
+            "--eval-episodes",
+            "5",
+            "--out",
+            str(out),
+            "--quiet",
+            *TINY_SET,
+            *extra,
+        ]
+    )
+
+
+@pytest.mark.parametrize("algo", list(ALGORITHMS))
+def test_every_algorithm_trains_through_the_cli(
+    tmp_path: Path, algo: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert _train(tmp_path / algo, algo, "--no-tensorboard") == 0
+    out = capsys.readouterr().out
+    assert "normalised score" in out
+    result = json.loads((tmp_path / algo / "result.json").read_text())
+    assert result["algo"] == algo and set(result["per_seed"]) == {"0", "1"}
+    assert np.isfinite(result["score_mean"])
+
+
+def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert _train(out, "vaco", "--eval-every", "20") == 0
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["run"]["algo"] == "vaco" and config["algorithm"]["hidden"] == 32
+    dataset = json.loads((out / "dataset.json").read_text())
+    assert dataset["dataset"]["transitions"] == 2000 and "obs_mean" in dataset["preprocessing"]
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    keys = set().union(*rows)
+    assert {
+        "train/value_loss",
+        "train/weighted_bc_loss",
+        "train/outer_q",
+        "train/hypergrad_norm",
+        "train/weight_std",
+        "eval/score",
+        "eval/return_mean",
+    } <= keys
+    assert all(k in ("step", "seed", "phase") or k.startswith(("train/", "eval/")) for k in keys)
+    assert (
+        sum("eval/score" in r for r in rows) == 2 * 2
+    )  # evaluations at steps 60 and 80, two seeds
+    assert list((out / "tb" / "seed_0").glob("events.out.tfevents.*"))
+    with np.load(out / "checkpoint.npz", allow_pickle=False) as ckpt:
+        assert any(k.startswith("['state']['meta']") for k in ckpt.files)
+    result = json.loads((out / "result.json").read_text())
+    for key in (
+        "per_seed",
+        "score_mean",
+        "score_std",
+        "wall_time_s",
+        "updates_per_s_per_seed",
+        "commit",
+        "machine",
+    ):
+        assert key in result
+    assert result["per_seed"]["0"]["best"]["score"] >= result["per_seed"]["0"]["final"]["score"]
+    assert (out / "curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(out.glob(".*"))
+    # The exported policy runs with NumPy alone and matches the trained policy.
+    code = (
+        "import sys, numpy as np; from vaco.export import NumpyPolicy;"
+        f"p = NumpyPolicy.load({str(out / 'policy_seed0.npz')!r});"
+        "a = p(np.array([[1.0], [5.0]], np.float32)); assert a.shape == (2, 1);"
+        "assert 'jax' not in sys.modules; print(repr(a.tolist()))"
+    )
+    printed = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    from vaco.checkpoint import load_checkpoint
+    from vaco.train import Run, RunConfig
+
+    run = Run(RunConfig.from_dict(config["run"]))
+    carry, _ = load_checkpoint(out / "checkpoint.npz", run.initial_carry())
+    import jax
+
+    state0 = jax.tree_util.tree_map(lambda x: x[0], carry["state"])
+    unit = np.asarray(run.algo.act(state0, run.prep.normalize_obs(np.array([[1.0], [5.0]]))))
+    assert np.allclose(run.prep.env_actions(unit), np.array(eval(printed)), atol=1e-5)
+
+
+def test_eval_reproduces_final_evaluation(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    assert _train(out, "iql", "--no-tensorboard") == 0
+    capsys.readouterr()
+    assert main(["eval", str(out), "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out)
+    result = json.loads((out / "result.json").read_text())
+    assert evaluated["score_mean"] == result["score_mean"]
+    assert main(["eval", str(out), "--seed", "1", "--json"]) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert one["per_seed"]["1"]["final"]["score"] == result["per_seed"]["1"]["final"]["score"]
+
+
+def test_resume_after_sigkill_matches_uninterrupted(tmp_path: Path) -> None:
+    args = [
+        "train",
+        "--algo",
+        "vaco",
+        "--steps",
+        "3000",
+        "--chunk",
+        "100",
+        "--seeds",
+        "0",
+        "--eval-episodes",
+        "5",
+        "--quiet",
+        "--no-tensorboard",
+        *TINY_SET,
+    ]
+    full, killed = tmp_path / "full", tmp_path / "killed"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vaco.cli", *args, "--out", str(killed)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    ckpt = killed / "checkpoint.npz"
+    deadline = time.time() + 120
+    step = 0
+    while time.time() < deadline and proc.poll() is None:
+        if ckpt.exists():
+            with np.load(ckpt, allow_pickle=False) as data:
+                step = json.loads(str(data["__progress__"]))["global_step"]
+            if step >= 1000:
+                break
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run finished before it could be killed"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 1000 <= step < 6000 and not (killed / "result.json").exists()
+    assert main(["train", "--resume", str(killed), "--quiet"]) == 0
+    assert main([*args, "--out", str(full)]) == 0
+    with np.load(full / "checkpoint.npz") as a, np.load(killed / "checkpoint.npz") as b:
+        for key in a.files:
+            if key != "__progress__":
+                assert np.array_equal(a[key], b[key]), key
+    ra, rb = (json.loads((d / "result.json").read_text()) for d in (full, killed))
+    assert ra["per_seed"] == rb["per_seed"]
+
+    def rows(d: Path) -> list[dict[str, object]]:
+        return [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines()]
+
+    assert rows(full) == rows(killed)
+
+
+def test_nan_in_data_is_caught_at_load(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import h5py
+
+    path = tmp_path / "data.hdf5"
+    write_d4rl_file(path, [5, 5], timeout_eps=set())
+    with h5py.File(path, "r+") as f:
+        f["rewards"][3] = np.inf
+    assert (
+        main(
+            [
+                "train",
+                "--algo",
+                "bc",
+                "--dataset",
+                str(path),
+                "--out",
+                str(tmp_path / "r"),
+                "--quiet",
+            ]
+        )
+        == 2
+    )
+    assert "'rewards' contains NaN or inf (first at row 3)" in capsys.readouterr().err
+    assert not (tmp_path / "r" / "checkpoint.npz").exists()
+
+
+def test_diverging_learning_rate_is_caught(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "r"
+    code = main(
+        [
+            "train",
+            "--algo",
+            "iql",
+            "--steps",
+            "200",
+            "--chunk",
+            "20",
+            "--seeds",
+            "0",
+            "--out",
+            str(out),
+            "--quiet",
+            "--no-tensorboard",
+            *TINY_SET,
+            "--set",
+            "lr=1e30",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and "became NaN/inf at step" in err and "last good checkpoint" in err
+    assert not (out / "result.json").exists()
+
+
+def test_disk_full_is_reported(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import vaco.checkpoint
+
+    def full(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(vaco.checkpoint.np, "savez", full)
+    from vaco.train import RunConfig, train
+
+    with pytest.raises(VacoError, match="No space left on device"):
+        train(
+            RunConfig(
+                algo="bc", steps=20, chunk=20, seeds=(0,), options=dict(TINY), tensorboard=False
+            ),
+            tmp_path / "r",
+            progress_bar=False,
+        )
+    assert not list((tmp_path / "r").glob(".checkpoint*"))
+
+
+def test_bad_cli_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "--algo", "nope", "--out", str(tmp_path / "a"), "--quiet"]) == 2
+    assert "unknown algorithm 'nope'" in capsys.readouterr().err
+    assert main(["train", "--resume", str(tmp_path / "missing"), "--quiet"]) == 2
+    assert "no run to resume" in capsys.readouterr().err
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("algo: bc\nsteps: [1, 2\n")
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "b")]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
+    assert main(["train", "--algo", "vaco", "--list-options"]) == 0
+    assert "meta_adam_eps" in capsys.readouterr().out
+
+
+def test_yaml_config_supplies_settings(tmp_path: Path) -> None:
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "algo": "bc",
+                "steps": 20,
+                "chunk": 20,
+                "seeds": [3],
+                "eval_episodes": 4,
+                "options": dict(TINY),
+            }
+        )
+    )
+    assert (
+        main(
+            [
+                "train",
+                "--config",
+                str(cfg),
+                "--out",
+                str(tmp_path / "r"),
+                "--quiet",
+                "--no-tensorboard",
+            ]
+        )
+        == 0
+    )
+    result = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert result["seeds"] == [3] and result["algo"] == "bc"

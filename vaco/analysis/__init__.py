@@ -1,0 +1,1 @@
+"""Tables, plots and meta-weight studies built from run outputs."""

@@ -1,0 +1,71 @@
+"""PNG learning curves from a run's metrics.jsonl (Agg backend, no display needed).
+
+Panels: the evaluation score (or return) per seed; for VACO also the inner weighted-BC loss
+and the outer Q-maximisation curve (paper, Appendix H) and the meta-weight spread.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from vaco.logs import read_metrics  # noqa: E402
+
+PANELS = [
+    ("eval/score", "normalised score"),
+    ("eval/return_mean", "evaluation return"),
+    ("train/weighted_bc_loss", "inner loop: weighted BC loss"),
+    ("train/outer_q", "outer loop: Q of pi_phi'(s + noise)"),
+    ("train/weight_std", "meta-weight std per batch"),
+    ("train/critic_loss", "critic loss"),
+    ("train/bc_loss", "BC loss"),
+    ("train/actor_loss", "actor loss"),
+]
+
+
+def plot_run(out: str | os.PathLike[str]) -> Path | None:
+    out = Path(out)
+    rows = read_metrics(out / "metrics.jsonl")
+    series: dict[str, dict[int, list[tuple[int, float]]]] = defaultdict(lambda: defaultdict(list))
+    for row in rows:
+        for key, value in row.items():
+            if "/" in key and value is not None:
+                series[key][row["seed"]].append((row["step"], value))
+    panels = [(k, t) for k, t in PANELS if k in series]
+    if "eval/score" in series:
+        panels = [p for p in panels if p[0] != "eval/return_mean"]
+    if not panels:
+        return None
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), squeeze=False)
+    for ax, (key, title) in zip(axes[0], panels, strict=True):
+        for seed, points in sorted(series[key].items()):
+            steps, values = zip(*points, strict=True)
+            ax.plot(
+                steps,
+                values,
+                label=f"seed {seed}",
+                marker="o" if key.startswith("eval/") else None,
+                ms=3,
+            )
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("update")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "curves.png"
+    fd, tmp = tempfile.mkstemp(prefix=".curves.", suffix=".png", dir=out)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        Path(tmp).unlink(missing_ok=True)
+    return path
