@@ -305,3 +305,16 @@ def test_yaml_config_supplies_settings(tmp_path: Path) -> None:
     )
     result = json.loads((tmp_path / "r" / "result.json").read_text())
     assert result["seeds"] == [3] and result["algo"] == "bc"
+
+
+def test_processes_mode_matches_vmap(tmp_path: Path) -> None:
+    common = ["train", "--algo", "iql", "--steps", "60", "--chunk", "30", "--seeds", "0,1,2",
+              "--eval-episodes", "5", "--quiet", "--no-tensorboard", *TINY_SET]
+    assert main([*common, "--parallel", "processes", "--out", str(tmp_path / "p")]) == 0
+    assert main([*common, "--parallel", "vmap", "--out", str(tmp_path / "v")]) == 0
+    rp, rv = (json.loads((tmp_path / d / "result.json").read_text()) for d in ("p", "v"))
+    for seed in ("0", "1", "2"):
+        assert rp["per_seed"][seed]["final"]["return"] == pytest.approx(rv["per_seed"][seed]["final"]["return"], rel=1e-5)
+    rows = [json.loads(x) for x in (tmp_path / "p" / "metrics.jsonl").read_text().splitlines()]
+    assert {r["seed"] for r in rows} == {0, 1, 2} and len(rows) == len((tmp_path / "v" / "metrics.jsonl").read_text().splitlines())
+    assert main(["eval", str(tmp_path / "p"), "--json"]) == 0

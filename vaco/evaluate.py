@@ -21,9 +21,9 @@ from vaco.errors import VacoError
 EVAL_SEED_BASE = 1_000_003
 
 
-def make_env(env_id: str) -> gym.Env[Any, Any]:
+def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     try:
-        return gym.make(env_id)
+        return gym.make(env_id, **kwargs)
     except Exception as exc:  # gymnasium raises several types for unknown or broken ids
         raise VacoError(
             f"could not make environment '{env_id}' ({type(exc).__name__}: {exc}); "
@@ -58,6 +58,7 @@ def evaluate(
     seeds: list[int],
     episodes: int,
     max_steps: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> np.ndarray:
     """Returns of ``episodes`` episodes per training seed, shape (len(seeds), episodes).
 
@@ -65,7 +66,7 @@ def evaluate(
     actions of shape (len(seeds), episodes, act_dim).
     """
     n_seeds = len(seeds)
-    envs = [[make_env(env_id) for _ in range(episodes)] for _ in seeds]
+    envs = [[make_env(env_id, **(env_kwargs or {})) for _ in range(episodes)] for _ in seeds]
     obs_list = []
     for i, seed in enumerate(seeds):
         for k in range(episodes):

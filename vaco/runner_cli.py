@@ -22,6 +22,7 @@ RUN_FLAGS = (
     "env",
     "ref_min",
     "ref_max",
+    "parallel",
 )
 
 
@@ -253,6 +254,12 @@ def add_commands(commands: Any) -> None:
     )
     train.add_argument(
         "--ref-max", dest="ref_max", type=float, default=None, help="reference max score"
+    )
+    train.add_argument(
+        "--parallel",
+        default=None,
+        choices=["auto", "vmap", "processes"],
+        help="seeds under vmap in one program, or one process per core (default auto: the faster here)",
     )
     train.add_argument(
         "--set",

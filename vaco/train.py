@@ -72,6 +72,8 @@ class RunConfig:
     options: dict[str, Any] = field(default_factory=dict)
     """Overrides of the algorithm's config fields."""
     tensorboard: bool = True
+    parallel: str = "auto"
+    """How seeds run side by side: auto, vmap (one program) or processes (one per core)."""
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
@@ -231,6 +233,46 @@ def _prepare_dir(out: Path, run_cfg: RunConfig, resume: bool) -> RunConfig:
     return run_cfg
 
 
+def resolve_parallel(run_cfg: RunConfig) -> str:
+    """``vmap`` (all seeds in one program) or ``processes`` (one single-threaded process per
+    core). ``auto`` takes processes on a multi-core CPU with several seeds, which
+    benchmarks/throughput.py measured faster on this project's 2-core CPU, and vmap elsewhere
+    (GPUs)."""
+    if run_cfg.parallel not in ("auto", "vmap", "processes"):
+        raise VacoError(f"unknown parallel mode '{run_cfg.parallel}'; use auto, vmap or processes")
+    if run_cfg.parallel != "auto":
+        return run_cfg.parallel
+    cores = (
+        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    )
+    if jax.default_backend() == "cpu" and cores >= 2 and len(run_cfg.seeds) >= 2:
+        return "processes"
+    return "vmap"
+
+
+def _write_run_files(out: Path, run: Run) -> None:
+    tmp = out / ".config.yaml.tmp"
+    try:
+        tmp.write_text(
+            yaml.safe_dump(
+                {"run": run.run.to_dict(), "algorithm": config_dict(run.config)}, sort_keys=False
+            ),
+            encoding="utf-8",
+        )
+        os.replace(tmp, out / "config.yaml")
+    except OSError as exc:
+        raise io_error(out / "config.yaml", exc) from exc
+    _write_json(
+        out / "dataset.json",
+        {
+            "dataset": run.dataset.summary(),
+            "preprocessing": run.prep.to_dict(),
+            "env_id": run.env_id,
+            "reference_scores": run.ref,
+        },
+    )
+
+
 def train(
     run_cfg: RunConfig, out: str | os.PathLike[str], resume: bool = False, progress_bar: bool = True
 ) -> dict[str, Any]:
@@ -239,28 +281,20 @@ def train(
     run_cfg = _prepare_dir(out, run_cfg, resume)
     run = Run(run_cfg)
     if not resume:
-        tmp = out / ".config.yaml.tmp"
-        try:
-            tmp.write_text(
-                yaml.safe_dump(
-                    {"run": run_cfg.to_dict(), "algorithm": config_dict(run.config)},
-                    sort_keys=False,
-                ),
-                encoding="utf-8",
-            )
-            os.replace(tmp, out / "config.yaml")
-        except OSError as exc:
-            raise io_error(out / "config.yaml", exc) from exc
-        _write_json(
-            out / "dataset.json",
-            {
-                "dataset": run.dataset.summary(),
-                "preprocessing": run.prep.to_dict(),
-                "env_id": run.env_id,
-                "reference_scores": run.ref,
-            },
-        )
+        _write_run_files(out, run)
+    start_wall = time.perf_counter()
+    if resolve_parallel(run_cfg) == "processes":
+        from vaco.parallel import train_in_processes
 
+        state, progress = train_in_processes(run, out, resume, progress_bar)
+    else:
+        state, progress = train_loop(run, out, resume, progress_bar)
+    return finish(run, state, progress, out, time.perf_counter() - start_wall)
+
+
+def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[Any, dict[str, Any]]:
+    """All seeds of ``run`` under vmap in this process; returns the final state and progress."""
+    run_cfg = run.run
     carry = run.initial_carry()
     progress: dict[str, Any] = {
         "phase": 0,
@@ -294,7 +328,6 @@ def train(
             dynamic_ncols=True,
             file=sys.stderr,
         )
-    start_wall = time.perf_counter()
     compiled: dict[tuple[int, int], Any] = {}
     try:
         for index, phase in enumerate(phases):
@@ -359,8 +392,7 @@ def train(
         logger.close()
         if bar is not None:
             bar.close()
-    result = finish(run, carry["state"], progress, out, time.perf_counter() - start_wall)
-    return result
+    return carry["state"], progress
 
 
 def summarize(run: Run, evals: list[dict[str, Any]]) -> dict[str, Any]:

@@ -14,29 +14,42 @@ from vaco.envs import projectile
 from vaco.errors import VacoError
 
 
-def projectile_dataset(seed: int = 0) -> Dataset:
-    """The paper's projectile dataset (Appendix I): 500 heights x 4 random angles."""
-    arrays = projectile.projectile_arrays(seed=seed)
-    n = len(arrays["rewards"])
+def _projectile(
+    name: str, arrays: dict[str, np.ndarray], tier: str, how: str, seed: int
+) -> Dataset:
     return Dataset(
         **arrays,
-        episode_starts=np.arange(n, dtype=np.int64),
+        episode_starts=np.arange(len(arrays["rewards"]), dtype=np.int64),
         info=DatasetInfo(
-            name="projectile",
+            name=name,
             env_id=projectile.PROJECTILE_ENV_ID,
             ref_min_score=0.0,
             ref_max_score=projectile.mean_optimal_distance(),
-            tier="random",
+            tier=tier,
             source="builtin",
-            extra={
-                "seed": seed,
-                "how": "500 uniform heights x 4 uniform angles (paper, Appendix I)",
-            },
+            extra={"seed": seed, "how": how},
         ),
     )
 
 
-BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {"projectile": projectile_dataset}
+def projectile_dataset(seed: int = 0) -> Dataset:
+    """The paper's projectile dataset (Appendix I): 500 heights x 4 random angles."""
+    how = "500 uniform heights x 4 uniform angles (paper, Appendix I)"
+    return _projectile("projectile", projectile.projectile_arrays(seed=seed), "random", how, seed)
+
+
+def projectile_medium_expert(seed: int = 0) -> Dataset:
+    """Projectile data of known quality: half expert launches, half medium (see
+    `vaco.envs.projectile.medium_expert_arrays`)."""
+    how = "500 uniform heights x (2 optimal-angle + 2 optimal+20deg launches), 2deg noise"
+    arrays = projectile.medium_expert_arrays(seed=seed)
+    return _projectile("projectile-medium-expert", arrays, "medium-expert", how, seed)
+
+
+BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {
+    "projectile": projectile_dataset,
+    "projectile-medium-expert": projectile_medium_expert,
+}
 
 
 def load_dataset(spec: str, download: bool = True) -> Dataset:

@@ -104,7 +104,27 @@ def projectile_arrays(
     rng = np.random.default_rng(seed)
     heights = rng.uniform(0.0, MAX_HEIGHT, n_heights)
     h = np.repeat(heights, angles_per_height)
-    angles = rng.uniform(0.0, np.pi / 2.0, len(h))
+    return _launches(h, rng.uniform(0.0, np.pi / 2.0, len(h)))
+
+
+MEDIUM_OFFSET_DEG = 20.0
+NOISE_DEG = 2.0
+
+
+def medium_expert_arrays(seed: int = 0, n_heights: int = 500) -> dict[str, np.ndarray]:
+    """A mixture with known quality, shaped like D4RL's medium-expert: at each random height,
+    two launches of an expert (the optimal angle) and two of a medium policy (20 degrees too
+    steep, about 80% of the optimal distance), each with 2 degrees of noise. Rows alternate
+    expert, expert, medium, medium."""
+    rng = np.random.default_rng(seed)
+    h = np.repeat(rng.uniform(0.0, MAX_HEIGHT, n_heights), 4)
+    offset = np.tile([0.0, 0.0, 1.0, 1.0], n_heights) * np.radians(MEDIUM_OFFSET_DEG)
+    noise = rng.normal(0.0, np.radians(NOISE_DEG), len(h))
+    angles = np.clip(optimal_angle(h) + offset + noise, 0.0, np.pi / 2.0)
+    return _launches(h, angles)
+
+
+def _launches(h: np.ndarray, angles: np.ndarray) -> dict[str, np.ndarray]:
     n = len(h)
     obs = h[:, None].astype(np.float32)
     return {

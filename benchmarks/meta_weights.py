@@ -1,0 +1,73 @@
+"""Does the meta network learn data quality? (paper, Appendices F and G)
+
+Trains VACO on `projectile-medium-expert` (half optimal-angle launches, half launches 20
+degrees too steep, so per-sample quality is known) and reports, per seed: the Pearson
+correlation of the learned weight with the episode return (every episode is one launch, so
+this is Appendix G's per-trajectory statistic), with Q (Appendix F) and with the known
+quality label, and the mean weight of expert and of medium samples.
+
+    python benchmarks/meta_weights.py --seeds 0,1,2 --steps 5000
+
+Writes benchmarks/results/meta-weights-<tag>.json and a scatter plot per seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from vaco.analysis.weights import pearson, plot_study, study_run
+from vaco.train import RunConfig, commit_id, machine_id, train
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--algo", default="vaco")
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    parser.add_argument("--tag", default="main")
+    parser.add_argument("--workdir", default="runs/meta-weights")
+    args = parser.parse_args()
+    seeds = tuple(int(s) for s in args.seeds.split(","))
+    options = dict(kv.split("=", 1) for kv in args.set)
+    out = Path(args.workdir) / args.tag
+    shutil.rmtree(out, ignore_errors=True)
+    result = train(RunConfig(algo=args.algo, dataset="projectile-medium-expert", seeds=seeds, steps=args.steps,
+                             eval_episodes=100, options=options, tensorboard=False), out, progress_bar=False)
+    RESULTS.mkdir(exist_ok=True)
+    rows = []
+    for seed in seeds:
+        study = study_run(out, seed)
+        w = study["per_sample"]["weight"]
+        expert = np.tile([True, True, False, False], len(w) // 4)
+        row = {
+            "seed": seed,
+            "pearson_episode_weight_return": study["pearson_episode_weight_return"],
+            "pearson_weight_q": study["pearson_weight_q"],
+            "pearson_weight_expert_label": pearson(w, expert.astype(float)),
+            "weight_mean_expert": float(w[expert].mean()),
+            "weight_mean_medium": float(w[~expert].mean()),
+            "score": result["per_seed"][str(seed)]["final"]["score"],
+        }
+        rows.append(row)
+        plot_study(study, RESULTS / f"meta-weights-{args.tag}-seed{seed}.png")
+        print(f"seed {seed}: corr(weight, return) {row['pearson_episode_weight_return']:+.3f}  "
+              f"corr(weight, Q) {row['pearson_weight_q']:+.3f}  corr(weight, expert) {row['pearson_weight_expert_label']:+.3f}  "
+              f"mean weight expert {row['weight_mean_expert']:.3f} vs medium {row['weight_mean_medium']:.3f}  "
+              f"score {row['score']:.2f}", flush=True)
+    report = {"commit": commit_id(), "machine": machine_id(), "algo": args.algo, "options": options,
+              "steps_per_phase": args.steps, "rows": rows}
+    path = RESULTS / f"meta-weights-{args.tag}.json"
+    path.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

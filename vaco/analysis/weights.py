@@ -1,0 +1,122 @@
+"""Meta-weight studies (paper, Appendices F and G): what the meta-scoring network learned.
+
+For every transition of a run's dataset: the learned weight, the critic's min-Q and the
+advantage ``Q - V``; per episode: the mean weight and the return. Pearson correlations
+summarise them (Appendix F reports 0.24 for weight vs Q and Appendix G 0.954 for
+per-trajectory mean weight vs return, both on hopper-medium-expert).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from vaco.algos.vaco import VACO
+from vaco.data import device_arrays
+from vaco.errors import VacoError
+
+
+def pearson(x: np.ndarray, y: np.ndarray) -> float:
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    if len(x) < 2 or x.std() == 0 or y.std() == 0:
+        return float("nan")
+    return float(np.corrcoef(x, y)[0, 1])
+
+
+def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
+    """Weights, min-Q and advantage for every transition, in batches of ``batch_size``.
+
+    Weights are normalised within each batch as in training; batches are consecutive slices
+    of a fixed random permutation so every batch is a representative sample.
+    """
+    n = int(data.rewards.shape[0])
+    order = np.random.default_rng(0).permutation(n)
+    weights, qs, vs = np.zeros(n), np.zeros(n), np.zeros(n)
+
+    @jax.jit
+    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array]:
+        batch = type(data)(*(x[idx] for x in data))
+        q = algo.value.min_q(state["critic"].params, batch.observations, batch.actions)
+        v = algo.value.value.apply(state["value"].params, batch.observations)
+        return algo.weights_for(state, batch), q, v
+
+    size = min(batch_size, n)
+    padded = np.concatenate([order, order[: (-n) % size]])  # wrap around to fill the last batch
+    chunks = [padded[i : i + size] for i in range(0, len(padded), size)]
+    for idx in chunks:
+        w, q, v = (np.asarray(a) for a in score(jnp.asarray(idx)))
+        weights[idx], qs[idx], vs[idx] = w, q, v
+    return {"weight": weights, "q": qs, "advantage": qs - vs}
+
+
+def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
+    """Correlations of the learned weights of a VACO run (first seed unless ``seed``)."""
+    import yaml
+
+    from vaco.checkpoint import load_checkpoint
+    from vaco.train import CHECKPOINT, Run, RunConfig
+
+    out = Path(out)
+    stored = yaml.safe_load((out / "config.yaml").read_text(encoding="utf-8"))
+    run = Run(RunConfig.from_dict(stored["run"]))
+    if not isinstance(run.algo, VACO):
+        raise VacoError(
+            f"{out}: a {run.run.algo} run has no meta network; weights exist only for vaco*"
+        )
+    carry, _ = load_checkpoint(out / CHECKPOINT, run.initial_carry())
+    seed = run.seeds[0] if seed is None else seed
+    if seed not in run.seeds:
+        raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
+    i = run.seeds.index(seed)
+    state = jax.tree_util.tree_map(lambda x: x[i], carry["state"])
+    dataset = run.dataset
+    data = device_arrays(run.prep.apply(dataset))
+    per = sample_weights(run.algo, state, data, run.config.batch_size)
+    ep = dataset.episode_ids
+    ep_weight = np.bincount(ep, weights=per["weight"]) / dataset.episode_lengths
+    returns = dataset.episode_returns
+    return {
+        "run": str(out),
+        "seed": seed,
+        "transitions": dataset.n_transitions,
+        "episodes": dataset.n_episodes,
+        "pearson_weight_q": pearson(per["weight"], per["q"]),
+        "pearson_weight_advantage": pearson(per["weight"], per["advantage"]),
+        "pearson_episode_weight_return": pearson(ep_weight, returns),
+        "weight_mean": float(per["weight"].mean()),
+        "weight_std": float(per["weight"].std()),
+        "per_sample": per,
+        "episode_weight": ep_weight,
+        "episode_return": returns,
+    }
+
+
+def plot_study(study: dict[str, Any], path: str | os.PathLike[str]) -> Path:
+    """Appendix F/G-style scatter plots: weight vs Q, and per-episode mean weight vs return."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    per = study["per_sample"]
+    axes[0].scatter(per["q"], per["weight"], s=2, alpha=0.4)
+    axes[0].set_xlabel("Q(s, a)")
+    axes[0].set_ylabel("meta weight")
+    axes[0].set_title(f"per sample, Pearson {study['pearson_weight_q']:.3f}", fontsize=9)
+    axes[1].scatter(study["episode_return"], study["episode_weight"], s=4, alpha=0.5)
+    axes[1].set_xlabel("episode return")
+    axes[1].set_ylabel("mean meta weight")
+    axes[1].set_title(
+        f"per episode, Pearson {study['pearson_episode_weight_return']:.3f}", fontsize=9
+    )
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
