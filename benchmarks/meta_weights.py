@@ -3,8 +3,10 @@
 Trains VACO on `projectile-medium-expert` (half optimal-angle launches, half launches 20
 degrees too steep, so per-sample quality is known) and reports, per seed: the Pearson
 correlation of the learned weight with the episode return (every episode is one launch, so
-this is Appendix G's per-trajectory statistic), with Q (Appendix F) and with the known
-quality label, and the mean weight of expert and of medium samples.
+this is Appendix G's per-trajectory statistic), with Q (Appendix F), with the known quality
+(distance as a fraction of the optimum at that height; unlike the return, it does not grow
+with the launch height) and its rank correlation, and the share of the total weight that
+falls on expert samples.
 
     python benchmarks/meta_weights.py --seeds 0,1,2 --steps 5000
 
@@ -20,14 +22,18 @@ from pathlib import Path
 
 import numpy as np
 
-from vaco.analysis.weights import pearson, plot_study, study_run
+from vaco.analysis.weights import pearson, plot_study, spearman, study_run
+from vaco.data import load_dataset
+from vaco.envs import projectile
 from vaco.train import RunConfig, commit_id, machine_id, train
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--seeds", default="0,1,2")
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--algo", default="vaco")
@@ -39,9 +45,22 @@ def main() -> None:
     options = dict(kv.split("=", 1) for kv in args.set)
     out = Path(args.workdir) / args.tag
     shutil.rmtree(out, ignore_errors=True)
-    result = train(RunConfig(algo=args.algo, dataset="projectile-medium-expert", seeds=seeds, steps=args.steps,
-                             eval_episodes=100, options=options, tensorboard=False), out, progress_bar=False)
+    result = train(
+        RunConfig(
+            algo=args.algo,
+            dataset="projectile-medium-expert",
+            seeds=seeds,
+            steps=args.steps,
+            eval_episodes=100,
+            options=options,
+            tensorboard=False,
+        ),
+        out,
+        progress_bar=False,
+    )
     RESULTS.mkdir(exist_ok=True)
+    data = load_dataset("projectile-medium-expert")
+    quality = data.rewards / projectile.optimal_distance(data.observations[:, 0])
     rows = []
     for seed in seeds:
         study = study_run(out, seed)
@@ -52,18 +71,31 @@ def main() -> None:
             "pearson_episode_weight_return": study["pearson_episode_weight_return"],
             "pearson_weight_q": study["pearson_weight_q"],
             "pearson_weight_expert_label": pearson(w, expert.astype(float)),
+            "pearson_weight_quality": pearson(w, quality),
+            "spearman_weight_quality": spearman(w, quality),
+            "weight_share_expert": float(w[expert].sum() / w.sum()),
             "weight_mean_expert": float(w[expert].mean()),
             "weight_mean_medium": float(w[~expert].mean()),
             "score": result["per_seed"][str(seed)]["final"]["score"],
         }
         rows.append(row)
         plot_study(study, RESULTS / f"meta-weights-{args.tag}-seed{seed}.png")
-        print(f"seed {seed}: corr(weight, return) {row['pearson_episode_weight_return']:+.3f}  "
-              f"corr(weight, Q) {row['pearson_weight_q']:+.3f}  corr(weight, expert) {row['pearson_weight_expert_label']:+.3f}  "
-              f"mean weight expert {row['weight_mean_expert']:.3f} vs medium {row['weight_mean_medium']:.3f}  "
-              f"score {row['score']:.2f}", flush=True)
-    report = {"commit": commit_id(), "machine": machine_id(), "algo": args.algo, "options": options,
-              "steps_per_phase": args.steps, "rows": rows}
+        print(
+            f"seed {seed}: corr(weight, return) {row['pearson_episode_weight_return']:+.3f}  "
+            f"corr(weight, Q) {row['pearson_weight_q']:+.3f}  corr(weight, quality) {row['pearson_weight_quality']:+.3f}  "
+            f"rank corr {row['spearman_weight_quality']:+.3f}  weight share on expert {row['weight_share_expert']:.3f}  "
+            f"mean weight expert {row['weight_mean_expert']:.3f} vs medium {row['weight_mean_medium']:.3f}  "
+            f"score {row['score']:.2f}",
+            flush=True,
+        )
+    report = {
+        "commit": commit_id(),
+        "machine": machine_id(),
+        "algo": args.algo,
+        "options": options,
+        "steps_per_phase": args.steps,
+        "rows": rows,
+    }
     path = RESULTS / f"meta-weights-{args.tag}.json"
     path.write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {path}")

@@ -33,17 +33,31 @@ def policy_quality(policy_path: Path, heights: np.ndarray) -> tuple[float, float
     policy = NumpyPolicy.load(policy_path)
     action = policy(heights[:, None].astype(np.float32))[:, 0]
     angle = projectile.angle_from_action(action)
-    fraction = projectile.distance(heights, angle).mean() / projectile.optimal_distance(heights).mean()
+    fraction = (
+        projectile.distance(heights, angle).mean() / projectile.optimal_distance(heights).mean()
+    )
     error = np.degrees(np.abs(angle - projectile.optimal_angle(heights))).mean()
     return float(fraction), float(error)
 
 
-def run_algo(algo: str, seeds: tuple[int, ...], steps: int, options: dict[str, str], workdir: Path) -> dict:
+def run_algo(
+    algo: str, seeds: tuple[int, ...], steps: int, options: dict[str, str], workdir: Path
+) -> dict:
     out = workdir / algo
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
-    result = train(RunConfig(algo=algo, seeds=seeds, steps=steps, eval_episodes=100, options=options,
-                             tensorboard=False), out, progress_bar=False)
+    result = train(
+        RunConfig(
+            algo=algo,
+            seeds=seeds,
+            steps=steps,
+            eval_episodes=100,
+            options=options,
+            tensorboard=False,
+        ),
+        out,
+        progress_bar=False,
+    )
     wall = time.perf_counter() - t0
     heights = projectile.test_heights(100)
     quality = [policy_quality(out / f"policy_seed{s}.npz", heights) for s in seeds]
@@ -71,7 +85,9 @@ def run_algo(algo: str, seeds: tuple[int, ...], steps: int, options: dict[str, s
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--algos", default="bc,iql,vaco")
     parser.add_argument("--seeds", default="0,1,2")
     parser.add_argument("--steps", type=int, default=5000)
@@ -88,12 +104,21 @@ def main() -> None:
         extra = ""
         if "pearson_weight_advantage" in row:
             extra = f"  corr(w, A) {np.round(row['pearson_weight_advantage'], 2).tolist()}  corr(w, Q) {np.round(row['pearson_weight_q'], 2).tolist()}"
-        print(f"{algo:<14} fraction {row['fraction_mean']:.4f} ± {row['fraction_std']:.4f}   "
-              f"angle error {row['angle_error_mean']:.2f} ± {row['angle_error_std']:.2f} deg   "
-              f"per seed {np.round(row['fraction_of_optimum'], 4).tolist()}{extra}   ({row['wall_s']:.0f} s)", flush=True)
+        print(
+            f"{algo:<14} fraction {row['fraction_mean']:.4f} ± {row['fraction_std']:.4f}   "
+            f"angle error {row['angle_error_mean']:.2f} ± {row['angle_error_std']:.2f} deg   "
+            f"per seed {np.round(row['fraction_of_optimum'], 4).tolist()}{extra}   ({row['wall_s']:.0f} s)",
+            flush=True,
+        )
     RESULTS.mkdir(exist_ok=True)
-    report = {"commit": commit_id(), "machine": machine_id(), "seeds": list(seeds), "steps_per_phase": args.steps,
-              "options": options, "rows": rows}
+    report = {
+        "commit": commit_id(),
+        "machine": machine_id(),
+        "seeds": list(seeds),
+        "steps_per_phase": args.steps,
+        "options": options,
+        "rows": rows,
+    }
     path = RESULTS / f"projectile-{args.tag}.json"
     path.write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {path}")

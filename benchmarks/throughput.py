@@ -50,8 +50,23 @@ CASES = [
 def synthetic_data(key: jax.Array) -> Batch:
     k = jax.random.split(key, 4)
     obs = jax.random.normal(k[0], (N_DATA, OBS))
-    return Batch(obs, jnp.tanh(jax.random.normal(k[1], (N_DATA, ACT))), jax.random.normal(k[2], (N_DATA,)),
-                 obs + 0.1 * jax.random.normal(k[3], (N_DATA, OBS)), jnp.zeros(N_DATA))
+    return Batch(
+        obs,
+        jnp.tanh(jax.random.normal(k[1], (N_DATA, ACT))),
+        jax.random.normal(k[2], (N_DATA,)),
+        obs + 0.1 * jax.random.normal(k[3], (N_DATA, OBS)),
+        jnp.zeros(N_DATA),
+    )
+
+
+def update_flops(update: object, state: object, data: Batch) -> float:
+    """FLOPs of one update of one seed, from XLA's cost analysis of that update alone (the
+    analysis of a scan counts its body once, whatever the trip count)."""
+    batch = Batch(*(x[:BATCH] for x in data))
+    compiled = jax.jit(update).lower(state, batch, jax.random.PRNGKey(0)).compile()
+    cost = compiled.cost_analysis()
+    cost = cost[0] if isinstance(cost, list) else cost
+    return float(cost.get("flops", float("nan")))
 
 
 def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, reps: int) -> dict:
@@ -60,10 +75,8 @@ def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, r
     keys = jax.vmap(jax.random.split)(jnp.stack([jax.random.PRNGKey(s) for s in range(n_seeds)]))
     carry = {"state": jax.vmap(algo.init)(keys[:, 0]), "key": keys[:, 1]}
     data = synthetic_data(jax.random.PRNGKey(123))
-    compiled = make_chunk(phase.update, CHUNK, BATCH).lower(carry, data).compile()
-    cost = compiled.cost_analysis()
-    cost = cost[0] if isinstance(cost, list) else cost
-    flops = float(cost.get("flops", float("nan"))) / (CHUNK * n_seeds)
+    compiled = make_chunk(phase.update, CHUNK, BATCH, n_seeds).lower(carry, data).compile()
+    flops = update_flops(phase.update, jax.tree_util.tree_map(lambda x: x[0], carry["state"]), data)
     carry, _ = compiled(carry, data)  # warm-up
     jax.block_until_ready(carry)
     times = []
@@ -73,8 +86,13 @@ def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, r
         jax.block_until_ready(metrics)
         times.append(time.perf_counter() - t0)
     per_seed = CHUNK / float(np.median(times))
-    return {"seeds": n_seeds, "updates_per_s_per_seed": per_seed, "updates_per_s_total": per_seed * n_seeds,
-            "flops_per_update": flops, "gflops_achieved": flops * per_seed * n_seeds / 1e9}
+    return {
+        "seeds": n_seeds,
+        "updates_per_s_per_seed": per_seed,
+        "updates_per_s_total": per_seed * n_seeds,
+        "flops_per_update": flops,
+        "gflops_achieved": flops * per_seed * n_seeds / 1e9,
+    }
 
 
 def matmul_ceiling(reps: int) -> float:
@@ -104,9 +122,22 @@ def eval_time(episodes: int = 10) -> dict:
     net = Policy((256, 256), ACT)
     params = net.init(jax.random.PRNGKey(0), jnp.zeros((1, OBS)))
     act = jax.jit(lambda o: net.apply(params, o))
-    evaluate(lambda o: np.asarray(act(o)), "Hopper-v5", [0], 1, max_steps=5, env_kwargs={"terminate_when_unhealthy": False})
+    evaluate(
+        lambda o: np.asarray(act(o)),
+        "Hopper-v5",
+        [0],
+        1,
+        max_steps=5,
+        env_kwargs={"terminate_when_unhealthy": False},
+    )
     t0 = time.perf_counter()
-    evaluate(lambda o: np.asarray(act(o)), "Hopper-v5", [0], episodes, env_kwargs={"terminate_when_unhealthy": False})
+    evaluate(
+        lambda o: np.asarray(act(o)),
+        "Hopper-v5",
+        [0],
+        episodes,
+        env_kwargs={"terminate_when_unhealthy": False},
+    )
     return {"episodes": episodes, "steps_per_episode": 1000, "seconds": time.perf_counter() - t0}
 
 
@@ -123,20 +154,34 @@ def processes_vs_vmap(algo: str, phase: int, reps: int) -> dict:
     """Total updates/s for 2 seeds: one process (vmap, all threads) vs 2 single-thread processes."""
     vmapped = time_case(algo, {}, phase, 2, reps)["updates_per_s_total"]
     root = str(Path(__file__).resolve().parent.parent)
-    env = dict(os.environ, XLA_FLAGS="--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+    env = dict(
+        os.environ, XLA_FLAGS="--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+    )
     procs = []
     for core in range(2):
-        cmd = ["taskset", "-c", str(core % (os.cpu_count() or 1)), sys.executable, "-c",
-               WORKER.format(root=root, algo=algo, phase=phase, reps=reps)]
+        cmd = [
+            "taskset",
+            "-c",
+            str(core % (os.cpu_count() or 1)),
+            sys.executable,
+            "-c",
+            WORKER.format(root=root, algo=algo, phase=phase, reps=reps),
+        ]
         procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, env=env, text=True))
     outs = [json.loads(p.communicate()[0].strip().splitlines()[-1]) for p in procs]
     separate = sum(o["updates_per_s_total"] for o in outs)
-    return {"algo": algo, "vmap_2_seeds_total": vmapped, "processes_2x1_total": separate,
-            "processes_over_vmap": separate / vmapped}
+    return {
+        "algo": algo,
+        "vmap_2_seeds_total": vmapped,
+        "processes_2x1_total": separate,
+        "processes_over_vmap": separate / vmapped,
+    }
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--seeds", default="1,2,5")
     args = parser.parse_args()
@@ -149,23 +194,41 @@ def main() -> None:
             row = {"case": label, **time_case(algo, overrides, phase, n_seeds, reps)}
             row["fraction_of_ceiling"] = row["gflops_achieved"] / ceiling
             rows.append(row)
-            print(f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
-                  f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
-                  f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of ceiling)", flush=True)
+            print(
+                f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
+                f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
+                f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of ceiling)",
+                flush=True,
+            )
     parallel = []
     if jax.default_backend() == "cpu" and (os.cpu_count() or 1) >= 2:
         for algo, phase in (("iql", 0), ("vaco", 1)):
             parallel.append(processes_vs_vmap(algo, phase, reps))
             p = parallel[-1]
-            print(f"2 seeds of {algo}: vmap {p['vmap_2_seeds_total']:.1f} upd/s vs 2 processes "
-                  f"{p['processes_2x1_total']:.1f} upd/s ({p['processes_over_vmap']:.2f}x)", flush=True)
+            print(
+                f"2 seeds of {algo}: vmap {p['vmap_2_seeds_total']:.1f} upd/s vs 2 processes "
+                f"{p['processes_2x1_total']:.1f} upd/s ({p['processes_over_vmap']:.2f}x)",
+                flush=True,
+            )
     ev = eval_time()
-    print(f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s", flush=True)
+    print(
+        f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s",
+        flush=True,
+    )
     RESULTS.mkdir(exist_ok=True)
-    report = {"commit": commit_id(), "machine": machine_id(), "backend": jax.default_backend(),
-              "devices": [str(d) for d in jax.devices()], "sizes": {"obs": OBS, "act": ACT, "batch": BATCH, "hidden": 256},
-              "chunk": CHUNK, "reps": reps, "matmul_ceiling_gflops": ceiling, "rows": rows,
-              "parallel_modes": parallel, "eval": ev}
+    report = {
+        "commit": commit_id(),
+        "machine": machine_id(),
+        "backend": jax.default_backend(),
+        "devices": [str(d) for d in jax.devices()],
+        "sizes": {"obs": OBS, "act": ACT, "batch": BATCH, "hidden": 256},
+        "chunk": CHUNK,
+        "reps": reps,
+        "matmul_ceiling_gflops": ceiling,
+        "rows": rows,
+        "parallel_modes": parallel,
+        "eval": ev,
+    }
     path = RESULTS / f"throughput-{machine_id()}.json"
     path.write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {path}")

@@ -119,8 +119,9 @@ def _hyper_problem(key: jax.Array, hidden: int = 8) -> tuple:
 def test_hypergradient_closed_form_matches_autodiff() -> None:
     args = _hyper_problem(jax.random.PRNGKey(0), hidden=32)
     for eta in (1e-3, 0.1):
-        v1, g1 = hypergradient_autodiff(*args, jnp.asarray(1.0), eta)
-        v2, g2 = hypergradient_closed_form(*args, jnp.asarray(1.0), eta)
+        v1, g1, i1 = hypergradient_autodiff(*args, jnp.asarray(1.0), eta)
+        v2, g2, i2 = hypergradient_closed_form(*args, jnp.asarray(1.0), eta)
+        assert float(i1.loss) == pytest.approx(float(i2.loss), rel=1e-6)
         assert float(v1) == pytest.approx(float(v2), rel=1e-6)
         a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
         assert float(jnp.linalg.norm(a)) > 0
@@ -133,7 +134,7 @@ def test_hypergradient_matches_central_finite_differences() -> None:
         to64 = lambda t: jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64), t)  # noqa: E731
         alpha, phi, batch, noisy = to64(alpha), to64(phi), Batch(*to64(tuple(batch))), to64(noisy)
         eta, scale = 0.05, jnp.asarray(1.0)
-        _, grad = hypergradient_closed_form(
+        _, grad, _ = hypergradient_closed_form(
             weight_fn, alpha, apply, q_fn, phi, batch, noisy, scale, eta
         )
         flat, unravel = jax.flatten_util.ravel_pytree(alpha)

@@ -24,7 +24,7 @@ from vaco.errors import VacoError
 TINY_SET = [arg for k, v in TINY.items() for arg in ("--set", f"{k}={v}")]
 
 
-def _train(out: Path, algo: str, *extra: str) -> int:
+def _train(out: Path, algo: str, *extra: str, parallel: str = "vmap") -> int:
     return main(
         [
             "train",
@@ -41,6 +41,8 @@ def _train(out: Path, algo: str, *extra: str) -> int:
             "--out",
             str(out),
             "--quiet",
+            "--parallel",
+            parallel,
             *TINY_SET,
             *extra,
         ]
@@ -61,7 +63,8 @@ def test_every_algorithm_trains_through_the_cli(
 
 def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    assert _train(out, "vaco", "--eval-every", "20") == 0
+    # The default parallel mode (processes on a multi-core CPU) must leave the same layout.
+    assert _train(out, "vaco", "--eval-every", "20", parallel="auto") == 0
     config = yaml.safe_load((out / "config.yaml").read_text())
     assert config["run"]["algo"] == "vaco" and config["algorithm"]["hidden"] == 32
     dataset = json.loads((out / "dataset.json").read_text())
@@ -308,13 +311,31 @@ def test_yaml_config_supplies_settings(tmp_path: Path) -> None:
 
 
 def test_processes_mode_matches_vmap(tmp_path: Path) -> None:
-    common = ["train", "--algo", "iql", "--steps", "60", "--chunk", "30", "--seeds", "0,1,2",
-              "--eval-episodes", "5", "--quiet", "--no-tensorboard", *TINY_SET]
+    common = [
+        "train",
+        "--algo",
+        "iql",
+        "--steps",
+        "60",
+        "--chunk",
+        "30",
+        "--seeds",
+        "0,1,2",
+        "--eval-episodes",
+        "5",
+        "--quiet",
+        "--no-tensorboard",
+        *TINY_SET,
+    ]
     assert main([*common, "--parallel", "processes", "--out", str(tmp_path / "p")]) == 0
     assert main([*common, "--parallel", "vmap", "--out", str(tmp_path / "v")]) == 0
     rp, rv = (json.loads((tmp_path / d / "result.json").read_text()) for d in ("p", "v"))
     for seed in ("0", "1", "2"):
-        assert rp["per_seed"][seed]["final"]["return"] == pytest.approx(rv["per_seed"][seed]["final"]["return"], rel=1e-5)
+        assert rp["per_seed"][seed]["final"]["return"] == pytest.approx(
+            rv["per_seed"][seed]["final"]["return"], rel=1e-5
+        )
     rows = [json.loads(x) for x in (tmp_path / "p" / "metrics.jsonl").read_text().splitlines()]
-    assert {r["seed"] for r in rows} == {0, 1, 2} and len(rows) == len((tmp_path / "v" / "metrics.jsonl").read_text().splitlines())
+    assert {r["seed"] for r in rows} == {0, 1, 2} and len(rows) == len(
+        (tmp_path / "v" / "metrics.jsonl").read_text().splitlines()
+    )
     assert main(["eval", str(tmp_path / "p"), "--json"]) == 0

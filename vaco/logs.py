@@ -22,7 +22,11 @@ def io_error(path: Path, exc: OSError) -> VacoError:
 
 class RunLogger:
     def __init__(
-        self, out: Path, seeds: list[int], offset: int | None = None, tensorboard: bool = True
+        self,
+        out: Path,
+        seeds: list[int],
+        offset: int | None = None,
+        tensorboard_dir: Path | None = None,
     ) -> None:
         self.path = out / "metrics.jsonl"
         try:
@@ -34,10 +38,10 @@ class RunLogger:
             raise io_error(self.path, exc) from exc
         self.seeds = seeds
         self.writers: dict[int, Any] = {}
-        if tensorboard:
+        if tensorboard_dir is not None:
             from tensorboardX import SummaryWriter
 
-            self.writers = {s: SummaryWriter(str(out / "tb" / f"seed_{s}")) for s in seeds}
+            self.writers = {s: SummaryWriter(str(tensorboard_dir / f"seed_{s}")) for s in seeds}
 
     def log(self, step: int, seed: int, values: dict[str, float], phase: str | None = None) -> None:
         row: dict[str, Any] = {"step": step, "seed": seed}

@@ -52,7 +52,12 @@ def train_in_processes(
         wdir = out / "workers" / f"g{i}"
         try:
             wdir.mkdir(parents=True, exist_ok=True)
-            spec = {**run.run.to_dict(), "seeds": group, "parallel": "vmap"}
+            spec = {
+                **run.run.to_dict(),
+                "seeds": group,
+                "parallel": "vmap",
+                "tensorboard_dir": run.run.tensorboard_dir or str(out.resolve() / "tb"),
+            }
             (wdir / "worker.yaml").write_text(
                 yaml.safe_dump(spec, sort_keys=False), encoding="utf-8"
             )

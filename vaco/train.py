@@ -72,6 +72,8 @@ class RunConfig:
     options: dict[str, Any] = field(default_factory=dict)
     """Overrides of the algorithm's config fields."""
     tensorboard: bool = True
+    tensorboard_dir: str | None = None
+    """Where TensorBoard event files go (default OUT/tb)."""
     parallel: str = "auto"
     """How seeds run side by side: auto, vmap (one program) or processes (one per core)."""
 
@@ -115,8 +117,12 @@ def machine_id() -> str:
     return f"{platform.machine()}-{os.cpu_count()}cpu-{jax.default_backend()}"
 
 
-def make_chunk(update: Callable[..., Any], n: int, batch_size: int) -> Any:
-    """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds)."""
+def make_chunk(update: Callable[..., Any], n: int, batch_size: int, n_seeds: int) -> Any:
+    """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds).
+
+    Several seeds run under ``vmap``; a single seed runs without it, since XLA's CPU backend
+    is slower on batched matmuls with a batch of one than on plain ones.
+    """
 
     def one_seed(carry: dict[str, Any], data: Batch) -> tuple[dict[str, Any], dict[str, jax.Array]]:
         def body(c: dict[str, Any], _: None) -> tuple[dict[str, Any], dict[str, jax.Array]]:
@@ -126,6 +132,16 @@ def make_chunk(update: Callable[..., Any], n: int, batch_size: int) -> Any:
 
         return jax.lax.scan(body, carry, None, length=n)
 
+    if n_seeds == 1:
+
+        def single(
+            carry: dict[str, Any], data: Batch
+        ) -> tuple[dict[str, Any], dict[str, jax.Array]]:
+            carry, metrics = one_seed(jax.tree_util.tree_map(lambda x: x[0], carry), data)
+            expand = jax.tree_util.tree_map
+            return expand(lambda x: x[None], carry), expand(lambda x: x[:, None], metrics)
+
+        return jax.jit(single, donate_argnums=0)
     return jax.jit(jax.vmap(one_seed, in_axes=(0, None), out_axes=(0, 1)), donate_argnums=0)
 
 
@@ -312,7 +328,9 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
         out,
         run.seeds,
         offset=progress["metrics_offset"] if resume else None,
-        tensorboard=run_cfg.tensorboard,
+        tensorboard_dir=(Path(run_cfg.tensorboard_dir) if run_cfg.tensorboard_dir else out / "tb")
+        if run_cfg.tensorboard
+        else None,
     )
     phases = run.phases()
     total = sum(p.steps for p in phases)
@@ -339,7 +357,7 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
                 if (index, n) not in compiled:
                     t0 = time.perf_counter()
                     compiled[(index, n)] = (
-                        make_chunk(phase.update, n, run.config.batch_size)
+                        make_chunk(phase.update, n, run.config.batch_size, len(run.seeds))
                         .lower(carry, data)
                         .compile()
                     )

@@ -50,6 +50,10 @@ class PolicyPart:
     def init(self, key: jax.Array, obs_dim: int) -> State:
         return {"policy": init_net(self.opt, self.net.init(key, jnp.zeros((1, obs_dim))))}
 
+    def step_with_grads(self, state: State, grads: object) -> State:
+        """One Adam step from an already computed policy gradient."""
+        return {**state, "policy": apply_grads(self.opt, state["policy"], grads)}
+
     def weighted_step(
         self, state: State, batch: Batch, weights: jax.Array
     ) -> tuple[State, Metrics]:

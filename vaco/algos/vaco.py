@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -117,6 +117,31 @@ def noise_sigma(progress: jax.Array, cfg: VACOConfig) -> jax.Array:
     return jnp.asarray(cfg.noise_max)
 
 
+class InnerStep(NamedTuple):
+    """The inner loop's loss, gradient and predictions at the current policy."""
+
+    loss: jax.Array
+    grads: Any
+    pred: jax.Array
+
+
+def inner_gradient(
+    policy_apply: Callable[..., jax.Array], params: Any, batch: Batch, weights: jax.Array
+) -> InnerStep:
+    """``J_BC^w(phi)`` and ``grad_phi J_BC^w(phi)`` (Eq. 5, 7), differentiable in ``weights``."""
+
+    def loss(p: Any) -> tuple[jax.Array, jax.Array]:
+        pred = policy_apply(p, batch.observations)
+        return weighted_bc_loss(pred, batch.actions, weights), pred
+
+    (value, pred), grads = jax.value_and_grad(loss, has_aux=True)(params)
+    return InnerStep(value, grads, pred)
+
+
+def sgd_step(params: Any, grads: Any, eta: float) -> Any:
+    return jax.tree_util.tree_map(lambda p, g: p - eta * g, params, grads)
+
+
 def virtual_step(
     policy_apply: Callable[..., jax.Array],
     params: Any,
@@ -125,10 +150,7 @@ def virtual_step(
     eta: float,
 ) -> Any:
     """``phi' = phi - eta * grad_phi J_BC^w(phi)``: differentiable in ``weights``."""
-    grads = jax.grad(
-        lambda p: weighted_bc_loss(policy_apply(p, batch.observations), batch.actions, weights)
-    )(params)
-    return jax.tree_util.tree_map(lambda p, g: p - eta * g, params, grads)
+    return sgd_step(params, inner_gradient(policy_apply, params, batch, weights).grads, eta)
 
 
 def outer_objective(
@@ -156,14 +178,19 @@ def hypergradient_autodiff(
     noisy_obs: jax.Array,
     q_scale: jax.Array,
     eta: float,
-) -> tuple[jax.Array, Any]:
-    """Reference: differentiate ``J(phi'(alpha))`` through the unrolled virtual step."""
+) -> tuple[jax.Array, Any, InnerStep]:
+    """Reference: differentiate ``J(phi'(alpha))`` through the unrolled virtual step.
+
+    Returns ``(J, dJ/dalpha, inner step at phi)``.
+    """
 
     def objective(alpha: Any) -> jax.Array:
         phi_prime = virtual_step(policy_apply, policy_params, batch, weight_fn(alpha), eta)
         return outer_objective(policy_apply, q_fn, phi_prime, batch, noisy_obs, q_scale)
 
-    return jax.value_and_grad(objective)(meta_params)
+    value, grad_alpha = jax.value_and_grad(objective)(meta_params)
+    weights = jax.lax.stop_gradient(weight_fn(meta_params))
+    return value, grad_alpha, inner_gradient(policy_apply, policy_params, batch, weights)
 
 
 def hypergradient_closed_form(
@@ -176,10 +203,15 @@ def hypergradient_closed_form(
     noisy_obs: jax.Array,
     q_scale: jax.Array,
     eta: float,
-) -> tuple[jax.Array, Any]:
-    """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP)."""
+) -> tuple[jax.Array, Any, InnerStep]:
+    """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP).
+
+    Returns ``(J, dJ/dalpha, inner step at phi)``; the inner gradient is the one the real
+    policy step reuses, so it is computed once.
+    """
     weights, weight_vjp = jax.vjp(weight_fn, meta_params)
-    phi_prime = virtual_step(policy_apply, policy_params, batch, weights, eta)
+    inner = inner_gradient(policy_apply, policy_params, batch, weights)
+    phi_prime = sgd_step(policy_params, inner.grads, eta)
     value, grad_j = jax.value_and_grad(
         lambda p: outer_objective(policy_apply, q_fn, p, batch, noisy_obs, q_scale)
     )(phi_prime)
@@ -190,7 +222,7 @@ def hypergradient_closed_form(
     _, inner_products = jax.jvp(losses, (policy_params,), (grad_j,))
     cotangent = -(eta / weights.shape[0]) * inner_products
     (grad_alpha,) = weight_vjp(cotangent)
-    return value, grad_alpha
+    return value, grad_alpha, inner
 
 
 HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
@@ -260,7 +292,7 @@ class VACO:
         q_scale = jax.lax.stop_gradient(q_scale)
 
         meta_params = state["meta"].params
-        outer, grad_alpha = HYPERGRADIENTS[cfg.hypergradient](
+        outer, grad_alpha, inner = HYPERGRADIENTS[cfg.hypergradient](
             weight_fn,
             meta_params,
             self.policy.net.apply,
@@ -272,17 +304,17 @@ class VACO:
             cfg.virtual_lr,
         )
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
-        # Inner loop (Eq. 7): alpha fixed. Outer loop (Eq. 9): the hypergradient above was taken
-        # at the same phi_{t-1}, so both use the step's starting point as Eq. 8 does.
-        state, inner = self.policy.weighted_step(state, batch, weights)
+        # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
+        # phi_{t-1}. Outer loop (Eq. 9): the hypergradient was taken at the same phi_{t-1}, the
+        # starting point Eq. 8 differentiates from.
+        state = self.policy.step_with_grads(state, inner.grads)
         meta = apply_grads(self.meta_opt, state["meta"], grad_alpha)
-        pred = self.policy.net.apply(state["policy"].params, batch.observations)
         rms = tree_rms(grad_alpha)
         metrics = {
-            **inner,
+            "weighted_bc_loss": inner.loss,
             "outer_q": -outer * q_scale,
-            "q_policy": jnp.mean(q_fn(batch.observations, pred)),
-            "bc_mse": jnp.mean(per_sample_bc_losses(pred, batch.actions)),
+            "q_policy": jnp.mean(q_fn(batch.observations, inner.pred)),
+            "bc_mse": jnp.mean(per_sample_bc_losses(inner.pred, batch.actions)),
             "weight_mean": jnp.mean(weights),
             "weight_std": jnp.std(weights),
             "weight_min": jnp.min(weights),

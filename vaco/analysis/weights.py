@@ -28,6 +28,12 @@ def pearson(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.corrcoef(x, y)[0, 1])
 
 
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Rank correlation (ties broken by order; fine for continuous values)."""
+    rank = lambda v: np.argsort(np.argsort(np.asarray(v)))  # noqa: E731
+    return pearson(rank(x), rank(y))
+
+
 def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
     """Weights, min-Q and advantage for every transition, in batches of ``batch_size``.
 

@@ -1,0 +1,86 @@
+"""Tier 3: learning on problems whose answer is known (the projectile toy, Appendix I).
+
+Budgets are small (64 hidden units, 2000 updates per phase); the paper-sized comparison is
+benchmarks/projectile.py, with results in benchmarks/results/.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vaco.envs import projectile
+from vaco.export import NumpyPolicy
+from vaco.train import RunConfig, train
+
+SMALL = {"hidden": "64"}
+SEEDS = (0, 1, 2)
+
+
+def fraction_of_optimum(run_dir: Path, seed: int) -> float:
+    heights = projectile.test_heights(100)
+    action = NumpyPolicy.load(run_dir / f"policy_seed{seed}.npz")(
+        heights[:, None].astype(np.float32)
+    )[:, 0]
+    achieved = projectile.distance(heights, projectile.angle_from_action(action))
+    return float(achieved.mean() / projectile.optimal_distance(heights).mean())
+
+
+@pytest.fixture(scope="module")
+def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
+    root = tmp_path_factory.mktemp("projectile")
+    fractions = {}
+    for algo in ("bc", "iql", "vaco"):
+        run = RunConfig(
+            algo=algo,
+            seeds=SEEDS,
+            steps=2000,
+            chunk=1000,
+            eval_episodes=100,
+            options=dict(SMALL),
+            tensorboard=False,
+        )
+        train(run, root / algo, progress_bar=False)
+        fractions[algo] = [fraction_of_optimum(root / algo, s) for s in SEEDS]
+    return fractions
+
+
+@pytest.mark.slow
+def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, list[float]]) -> None:
+    bc, iql, vaco = (float(np.mean(projectile_runs[a])) for a in ("bc", "iql", "vaco"))
+    # BC averages the four random angles per height; IQL and VACO use the learned Q.
+    assert bc < 0.97
+    assert iql > bc + 0.02
+    assert vaco > bc + 0.02
+    assert min(projectile_runs["vaco"]) > max(projectile_runs["bc"])
+
+
+@pytest.mark.slow
+def test_meta_weights_rank_expert_data_higher(tmp_path: Path) -> None:
+    from vaco.analysis.weights import pearson, study_run
+    from vaco.data import load_dataset
+
+    run = RunConfig(
+        algo="vaco",
+        dataset="projectile-medium-expert",
+        seeds=(0, 1),
+        steps=2000,
+        chunk=1000,
+        eval_episodes=20,
+        options=dict(SMALL),
+        tensorboard=False,
+    )
+    train(run, tmp_path / "me", progress_bar=False)
+    data = load_dataset("projectile-medium-expert")
+    quality = data.rewards / projectile.optimal_distance(data.observations[:, 0])
+    expert = np.tile([True, True, False, False], data.n_transitions // 4)
+    for seed in run.seeds:
+        w = study_run(tmp_path / "me", seed)["per_sample"]["weight"]
+        share = w[expert].sum() / w.sum()
+        print(
+            f"seed {seed}: weight share on expert {share:.3f}, Pearson(weight, quality) {pearson(w, quality):+.3f}"
+        )
+        assert share > 0.75
+        assert np.median(w[expert]) > np.median(w[~expert])
