@@ -55,7 +55,7 @@ def test_td_target_and_twin_q_loss() -> None:
 
 
 def test_awr_and_value_weights() -> None:
-    w = awr_weights(jnp.array([1.0, 0.0, 2.0]), jnp.zeros(3), beta=3.0, max_weight=100.0)
+    w = awr_weights(jnp.array([1.0, 0.0, 2.0]), beta=3.0, max_weight=100.0)
     assert np.allclose(w, [np.exp(3.0), 1.0, 100.0], rtol=1e-6)
     assert np.allclose(value_weights(jnp.array([1.0, -1.0, 2.0]), 100.0), [0.75, 0.0, 1.5])
 

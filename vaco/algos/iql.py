@@ -17,9 +17,9 @@ from vaco.algos.value import IQLValue
 from vaco.data.sampling import Batch
 
 
-def awr_weights(q: jax.Array, v: jax.Array, beta: float, max_weight: float) -> jax.Array:
-    """``min(exp(beta * (q - v)), max_weight)``, with no gradient."""
-    return jax.lax.stop_gradient(jnp.minimum(jnp.exp(beta * (q - v)), max_weight))
+def awr_weights(advantage: jax.Array, beta: float, max_weight: float) -> jax.Array:
+    """``min(exp(beta * advantage), max_weight)``, with no gradient."""
+    return jax.lax.stop_gradient(jnp.minimum(jnp.exp(beta * advantage), max_weight))
 
 
 @dataclass(frozen=True)
@@ -65,15 +65,10 @@ class IQL:
             **self.policy.init(kp, self.obs_dim),
         }
 
-    def advantage_weights(self, state: State, batch: Batch) -> jax.Array:
-        q = self.value.min_q(state["critic_target"], batch.observations, batch.actions)
-        v = self.value.value.apply(state["value"].params, batch.observations)
-        return awr_weights(q, v, self.config.beta, self.config.max_weight)
-
     def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
         del key
-        state, value_metrics = self.value.update(state, batch)
-        weights = self.advantage_weights(state, batch)
+        state, value_metrics, advantage = self.value.update_with_advantage(state, batch)
+        weights = awr_weights(advantage, self.config.beta, self.config.max_weight)
         state, policy_metrics = self.policy.weighted_step(state, batch, weights)
         return state, {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
 

@@ -313,7 +313,6 @@ class VACO:
         metrics = {
             "weighted_bc_loss": inner.loss,
             "outer_q": -outer * q_scale,
-            "q_policy": jnp.mean(q_fn(batch.observations, inner.pred)),
             "bc_mse": jnp.mean(per_sample_bc_losses(inner.pred, batch.actions)),
             "weight_mean": jnp.mean(weights),
             "weight_std": jnp.std(weights),

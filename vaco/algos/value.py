@@ -77,6 +77,13 @@ class IQLValue:
         return jnp.minimum(q1, q2)
 
     def update(self, state: State, batch: Batch) -> tuple[State, Metrics]:
+        state, metrics, _ = self.update_with_advantage(state, batch)
+        return state, metrics
+
+    def update_with_advantage(self, state: State, batch: Batch) -> tuple[State, Metrics, jax.Array]:
+        """One value step; also returns ``min Q'(s, a) - V(s)`` from before the step (no
+        gradient), the advantage IQL's policy extraction uses (as in CORL), so it costs no
+        second pass through the target critic."""
         target_q = self.min_q(state["critic_target"], batch.observations, batch.actions)
 
         def v_loss(params: object) -> tuple[jax.Array, jax.Array]:
@@ -108,7 +115,7 @@ class IQLValue:
             "q_mean": jnp.mean(q1),
             "value_grad_norm": optax.global_norm(vg),
         }
-        return new, metrics
+        return new, metrics, jax.lax.stop_gradient(target_q - v)
 
 
 __all__ = ["IQLValue", "Net", "expectile_loss", "td_target", "twin_q_loss"]

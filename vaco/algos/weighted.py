@@ -66,7 +66,7 @@ class WeightedBC:
         if self.config.weighting == "value":
             return value_weights(q, self.config.max_weight)
         v = self.value.value.apply(state["value"].params, batch.observations)
-        return awr_weights(q, v, self.config.beta, self.config.max_weight)
+        return awr_weights(q - v, self.config.beta, self.config.max_weight)
 
     def policy_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
         del key
