@@ -8,7 +8,7 @@ this is Appendix G's per-trajectory statistic), with Q (Appendix F), with the kn
 with the launch height) and its rank correlation, and the share of the total weight that
 falls on expert samples.
 
-    python benchmarks/meta_weights.py --seeds 0,1,2 --steps 5000
+    python -m benchmarks.meta_weights --seeds 0,1,2 --steps 5000
 
 Writes benchmarks/results/meta-weights-<tag>.json and a scatter plot per seed.
 """
@@ -16,18 +16,16 @@ Writes benchmarks/results/meta-weights-<tag>.json and a scatter plot per seed.
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 
+from benchmarks.common import RESULTS, write_result
 from vaco.analysis.weights import pearson, plot_study, spearman, study_run
 from vaco.data import load_dataset
 from vaco.envs import projectile
-from vaco.train import RunConfig, commit_id, machine_id, train
-
-RESULTS = Path(__file__).resolve().parent / "results"
+from vaco.train import RunConfig, train
 
 
 def main() -> None:
@@ -58,7 +56,7 @@ def main() -> None:
         out,
         progress_bar=False,
     )
-    RESULTS.mkdir(exist_ok=True)
+    RESULTS.mkdir(exist_ok=True)  # the plots go there before the report
     data = load_dataset("projectile-medium-expert")
     quality = data.rewards / projectile.optimal_distance(data.observations[:, 0])
     rows = []
@@ -89,16 +87,12 @@ def main() -> None:
             flush=True,
         )
     report = {
-        "commit": commit_id(),
-        "machine": machine_id(),
         "algo": args.algo,
         "options": options,
         "steps_per_phase": args.steps,
         "rows": rows,
     }
-    path = RESULTS / f"meta-weights-{args.tag}.json"
-    path.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {path}")
+    write_result(f"meta-weights-{args.tag}", report)
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ the mean distance as a fraction of the analytic optimum, and the mean absolute a
 against the optimal angle (degrees), which is more sensitive than the saturated distance.
 For VACO runs, the learned weights' Pearson correlation with Q and with the advantage.
 
-    python benchmarks/projectile.py --algos bc,iql,vaco --seeds 0,1,2 --steps 5000
-    python benchmarks/projectile.py --algos vaco --tag noise0.3 --set noise_max=0.3
+    python -m benchmarks.projectile --algos bc,iql,vaco --seeds 0,1,2 --steps 5000
+    python -m benchmarks.projectile --algos vaco --tag noise0.3 --set noise_max=0.3
 
 Writes benchmarks/results/projectile-<tag>.json (stamped with commit and machine).
 """
@@ -15,18 +15,16 @@ Writes benchmarks/results/projectile-<tag>.json (stamped with commit and machine
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import time
 from pathlib import Path
 
 import numpy as np
 
+from benchmarks.common import write_result
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
-from vaco.train import RunConfig, commit_id, machine_id, train
-
-RESULTS = Path(__file__).resolve().parent / "results"
+from vaco.train import RunConfig, train
 
 
 def policy_quality(policy_path: Path, heights: np.ndarray) -> tuple[float, float]:
@@ -110,18 +108,13 @@ def main() -> None:
             f"per seed {np.round(row['fraction_of_optimum'], 4).tolist()}{extra}   ({row['wall_s']:.0f} s)",
             flush=True,
         )
-    RESULTS.mkdir(exist_ok=True)
     report = {
-        "commit": commit_id(),
-        "machine": machine_id(),
         "seeds": list(seeds),
         "steps_per_phase": args.steps,
         "options": options,
         "rows": rows,
     }
-    path = RESULTS / f"projectile-{args.tag}.json"
-    path.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {path}")
+    write_result(f"projectile-{args.tag}", report)
 
 
 if __name__ == "__main__":

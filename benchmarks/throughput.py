@@ -8,8 +8,8 @@ XLA's cost analysis, achieved GFLOP/s as a fraction of a float32 matmul ceiling 
 the same run. Also: one process with all seeds under vmap against one single-threaded process
 per core, and the time of 10 Hopper-v5 evaluation episodes of 1000 steps.
 
-    python benchmarks/throughput.py            # writes benchmarks/results/throughput-<machine>.json
-    python benchmarks/throughput.py --quick    # fewer repetitions
+    python -m benchmarks.throughput            # writes benchmarks/results/throughput-<machine>.json
+    python -m benchmarks.throughput --quick    # fewer repetitions
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from benchmarks.common import write_result
 from vaco.algos import make_algorithm
 from vaco.data.sampling import Batch
-from vaco.train import commit_id, machine_id, make_chunk
+from vaco.train import machine_id, make_chunk
 
-RESULTS = Path(__file__).resolve().parent / "results"
 OBS, ACT, BATCH, N_DATA, CHUNK = 11, 3, 256, 100_000, 100
 
 # (label, algorithm, overrides, phase index): the phase whose update is timed.
@@ -215,10 +215,7 @@ def main() -> None:
         f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s",
         flush=True,
     )
-    RESULTS.mkdir(exist_ok=True)
     report = {
-        "commit": commit_id(),
-        "machine": machine_id(),
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
         "sizes": {"obs": OBS, "act": ACT, "batch": BATCH, "hidden": 256},
@@ -229,9 +226,7 @@ def main() -> None:
         "parallel_modes": parallel,
         "eval": ev,
     }
-    path = RESULTS / f"throughput-{machine_id()}.json"
-    path.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {path}")
+    write_result(f"throughput-{machine_id()}", report)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from vaco.algos.bc import bc_loss, per_sample_bc_losses, weighted_bc_loss
 from vaco.algos.iql import awr_weights
 from vaco.algos.td3 import td3_actor_loss, td3bc_actor_loss
 from vaco.algos.vaco import (
+    OuterProblem,
     VACOConfig,
     hypergradient_autodiff,
     hypergradient_closed_form,
@@ -87,7 +88,9 @@ def test_meta_inputs_select_and_standardise() -> None:
     assert float(jnp.std(x)) == pytest.approx(1.0, abs=1e-4)
 
 
-def _hyper_problem(key: jax.Array, hidden: int = 8) -> tuple:
+def _hyper_problem(
+    key: jax.Array, hidden: int = 8, eta: float = 1e-3
+) -> tuple[OuterProblem, object, object]:
     obs_dim, act_dim, b = 3, 2, 16
     k = jax.random.split(key, 6)
     policy, critic, meta = (
@@ -113,16 +116,20 @@ def _hyper_problem(key: jax.Array, hidden: int = 8) -> tuple:
         w = meta.apply(params, x)
         return w / jnp.mean(w)
 
-    return weight_fn, alpha, policy.apply, q_fn, phi, batch, noisy
+    return (
+        OuterProblem(weight_fn, policy.apply, q_fn, batch, noisy, jnp.asarray(1.0), eta),
+        alpha,
+        phi,
+    )
 
 
 def test_hypergradient_closed_form_matches_autodiff() -> None:
-    args = _hyper_problem(jax.random.PRNGKey(0), hidden=32)
     for eta in (1e-3, 0.1):
-        v1, g1, i1 = hypergradient_autodiff(*args, jnp.asarray(1.0), eta)
-        v2, g2, i2 = hypergradient_closed_form(*args, jnp.asarray(1.0), eta)
-        assert float(i1.loss) == pytest.approx(float(i2.loss), rel=1e-6)
+        problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(0), hidden=32, eta=eta)
+        v1, g1, i1 = hypergradient_autodiff(problem, alpha, phi)
+        v2, g2, i2 = hypergradient_closed_form(problem, alpha, phi)
         assert float(v1) == pytest.approx(float(v2), rel=1e-6)
+        assert float(i1.loss) == pytest.approx(float(i2.loss), rel=1e-6)
         a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
         assert float(jnp.linalg.norm(a)) > 0
         assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
@@ -130,19 +137,23 @@ def test_hypergradient_closed_form_matches_autodiff() -> None:
 
 def test_hypergradient_matches_central_finite_differences() -> None:
     with jax.enable_x64(True):
-        weight_fn, alpha, apply, q_fn, phi, batch, noisy = _hyper_problem(jax.random.PRNGKey(1))
-        to64 = lambda t: jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64), t)  # noqa: E731
-        alpha, phi, batch, noisy = to64(alpha), to64(phi), Batch(*to64(tuple(batch))), to64(noisy)
-        eta, scale = 0.05, jnp.asarray(1.0)
-        _, grad, _ = hypergradient_closed_form(
-            weight_fn, alpha, apply, q_fn, phi, batch, noisy, scale, eta
-        )
+        problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(1), eta=0.05)
+
+        def to64(tree: object) -> object:
+            return jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64), tree)
+
+        batch = Batch(*to64(tuple(problem.batch)))  # type: ignore[misc]
+        problem = problem._replace(batch=batch, noisy_obs=to64(problem.noisy_obs))
+        alpha, phi = to64(alpha), to64(phi)
+        _, grad, _ = hypergradient_closed_form(problem, alpha, phi)
         flat, unravel = jax.flatten_util.ravel_pytree(alpha)
         direction = jax.random.normal(jax.random.PRNGKey(2), flat.shape, jnp.float64)
 
         def objective(vec: jax.Array) -> jax.Array:
-            phi_prime = virtual_step(apply, phi, batch, weight_fn(unravel(vec)), eta)
-            return outer_objective(apply, q_fn, phi_prime, batch, noisy, scale)
+            phi_prime = virtual_step(
+                problem.policy_apply, phi, batch, problem.weight_fn(unravel(vec)), problem.eta
+            )
+            return outer_objective(problem, phi_prime)
 
         h = 1e-5
         fd = (objective(flat + h * direction) - objective(flat - h * direction)) / (2 * h)

@@ -102,36 +102,51 @@ def train_in_processes(
     return merged["state"], progress
 
 
+def _read_progress(wdir: Path) -> dict[str, Any] | None:
+    from vaco.train import CHECKPOINT
+
+    try:
+        with np.load(wdir / CHECKPOINT, allow_pickle=False) as data:
+            progress: dict[str, Any] = json.loads(str(data["__progress__"]))
+            return progress
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def _watch(
     procs: list[Any], workers: list[tuple[Path, list[int]]], run: Any, progress_bar: bool
 ) -> None:
-    from vaco.train import CHECKPOINT
-
-    total = sum(p.steps for p in run.phases()) * len(workers)
+    """Wait for the workers; one progress bar for the run: the slowest worker's step and
+    phase, and the latest evaluation score over all seeds."""
+    phases = run.phases()
     bar = None
     if progress_bar:
         from tqdm import tqdm
 
         bar = tqdm(
-            total=total,
+            total=sum(p.steps for p in phases),
             unit="upd",
             dynamic_ncols=True,
             file=sys.stderr,
-            desc=f"{len(workers)} processes",
+            desc=f"{phases[0].name} ({len(workers)} processes)",
         )
     try:
         while True:
             codes = [p.poll() if p is not None else 0 for p in procs]
             if bar is not None:
-                done = 0
-                for wdir, _ in workers:
-                    try:
-                        with np.load(wdir / CHECKPOINT, allow_pickle=False) as data:
-                            done += json.loads(str(data["__progress__"]))["global_step"]
-                    except (OSError, ValueError, KeyError):
-                        pass
-                bar.n = done
-                bar.refresh()
+                states = [_read_progress(w) for w, _ in workers]
+                if all(states):
+                    slowest = min(states, key=lambda p: p["global_step"])  # type: ignore[index]
+                    assert slowest is not None
+                    bar.update(slowest["global_step"] - bar.n)
+                    phase = phases[min(slowest["phase"], len(phases) - 1)].name
+                    bar.set_description(f"{phase} ({len(workers)} processes)")
+                    evals = [p["evals"][-1] for p in states if p and p["evals"]]
+                    if len(evals) == len(states) and len({e["step"] for e in evals}) == 1:
+                        returns = np.concatenate([np.asarray(e["returns"]) for e in evals])
+                        scores = run.scores(returns)
+                        if scores is not None:
+                            bar.set_postfix(score=f"{float(scores.mean()):.1f}")
             failed = [i for i, c in enumerate(codes) if c not in (None, 0)]
             if failed:
                 for p in procs:

@@ -50,11 +50,14 @@ def make_value(cfg: ValueConfig) -> IQLValue:
     )
 
 
-class IQL:
-    name = "iql"
+class ValueAndPolicy:
+    """The parts of every algorithm built on IQL's critic: `IQLValue` and a BC-style policy.
 
-    def __init__(self, config: IQLConfig, obs_dim: int, act_dim: int) -> None:
-        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+    Owns ``critic``, ``critic_target``, ``value`` and ``policy`` in the state.
+    """
+
+    def __init__(self, config: ValueConfig, obs_dim: int, act_dim: int) -> None:
+        self.obs_dim, self.act_dim = obs_dim, act_dim
         self.value = make_value(config)
         self.policy = PolicyPart(config, act_dim)
 
@@ -65,6 +68,17 @@ class IQL:
             **self.policy.init(kp, self.obs_dim),
         }
 
+    def act(self, state: State, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state["policy"].params, obs)
+
+
+class IQL(ValueAndPolicy):
+    name = "iql"
+
+    def __init__(self, config: IQLConfig, obs_dim: int, act_dim: int) -> None:
+        super().__init__(config, obs_dim, act_dim)
+        self.config = config
+
     def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
         del key
         state, value_metrics, advantage = self.value.update_with_advantage(state, batch)
@@ -74,6 +88,3 @@ class IQL:
 
     def phases(self, steps: int) -> list[Phase]:
         return [Phase("joint", steps, self.update)]
-
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.policy.net.apply(state["policy"].params, obs)

@@ -39,8 +39,8 @@ from vaco.algos.base import (
     make_optimizer,
     tree_rms,
 )
-from vaco.algos.bc import PolicyPart, per_sample_bc_losses, weighted_bc_loss
-from vaco.algos.iql import ValueConfig, make_value
+from vaco.algos.bc import per_sample_bc_losses, weighted_bc_loss
+from vaco.algos.iql import ValueAndPolicy, ValueConfig
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, hidden_sizes
@@ -153,74 +153,69 @@ def virtual_step(
     return sgd_step(params, inner_gradient(policy_apply, params, batch, weights).grads, eta)
 
 
-def outer_objective(
-    policy_apply: Callable[..., jax.Array],
-    q_fn: Callable[..., jax.Array],
-    params: Any,
-    batch: Batch,
-    noisy_obs: jax.Array,
-    q_scale: jax.Array,
-) -> jax.Array:
-    """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``."""
-    return -jnp.mean(q_fn(batch.observations, policy_apply(params, noisy_obs))) / q_scale
-
-
 WeightFn = Callable[[Any], jax.Array]
 
 
+class OuterProblem(NamedTuple):
+    """What the outer loop needs besides ``alpha`` and ``phi`` for one batch."""
+
+    weight_fn: WeightFn
+    """alpha -> the batch's weights."""
+    policy_apply: Callable[..., jax.Array]
+    q_fn: Callable[..., jax.Array]
+    """(s, a) -> Q(s, a) of the frozen critic."""
+    batch: Batch
+    noisy_obs: jax.Array
+    """s + N(0, sigma), the policy's input in the outer objective."""
+    q_scale: jax.Array
+    """Divisor of J (mean|Q| of the batch, or 1)."""
+    eta: float
+    """Size of the virtual inner step."""
+
+
+def outer_objective(problem: OuterProblem, params: Any) -> jax.Array:
+    """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``."""
+    actions = problem.policy_apply(params, problem.noisy_obs)
+    return -jnp.mean(problem.q_fn(problem.batch.observations, actions)) / problem.q_scale
+
+
 def hypergradient_autodiff(
-    weight_fn: WeightFn,
-    meta_params: Any,
-    policy_apply: Callable[..., jax.Array],
-    q_fn: Callable[..., jax.Array],
-    policy_params: Any,
-    batch: Batch,
-    noisy_obs: jax.Array,
-    q_scale: jax.Array,
-    eta: float,
+    problem: OuterProblem, meta_params: Any, policy_params: Any
 ) -> tuple[jax.Array, Any, InnerStep]:
     """Reference: differentiate ``J(phi'(alpha))`` through the unrolled virtual step.
 
     Returns ``(J, dJ/dalpha, inner step at phi)``.
     """
+    p = problem
 
     def objective(alpha: Any) -> jax.Array:
-        phi_prime = virtual_step(policy_apply, policy_params, batch, weight_fn(alpha), eta)
-        return outer_objective(policy_apply, q_fn, phi_prime, batch, noisy_obs, q_scale)
+        phi_prime = virtual_step(p.policy_apply, policy_params, p.batch, p.weight_fn(alpha), p.eta)
+        return outer_objective(p, phi_prime)
 
     value, grad_alpha = jax.value_and_grad(objective)(meta_params)
-    weights = jax.lax.stop_gradient(weight_fn(meta_params))
-    return value, grad_alpha, inner_gradient(policy_apply, policy_params, batch, weights)
+    weights = jax.lax.stop_gradient(p.weight_fn(meta_params))
+    return value, grad_alpha, inner_gradient(p.policy_apply, policy_params, p.batch, weights)
 
 
 def hypergradient_closed_form(
-    weight_fn: WeightFn,
-    meta_params: Any,
-    policy_apply: Callable[..., jax.Array],
-    q_fn: Callable[..., jax.Array],
-    policy_params: Any,
-    batch: Batch,
-    noisy_obs: jax.Array,
-    q_scale: jax.Array,
-    eta: float,
+    problem: OuterProblem, meta_params: Any, policy_params: Any
 ) -> tuple[jax.Array, Any, InnerStep]:
     """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP).
 
     Returns ``(J, dJ/dalpha, inner step at phi)``; the inner gradient is the one the real
     policy step reuses, so it is computed once.
     """
-    weights, weight_vjp = jax.vjp(weight_fn, meta_params)
-    inner = inner_gradient(policy_apply, policy_params, batch, weights)
-    phi_prime = sgd_step(policy_params, inner.grads, eta)
-    value, grad_j = jax.value_and_grad(
-        lambda p: outer_objective(policy_apply, q_fn, p, batch, noisy_obs, q_scale)
-    )(phi_prime)
+    p = problem
+    weights, weight_vjp = jax.vjp(p.weight_fn, meta_params)
+    inner = inner_gradient(p.policy_apply, policy_params, p.batch, weights)
+    phi_prime = sgd_step(policy_params, inner.grads, p.eta)
+    value, grad_j = jax.value_and_grad(lambda params: outer_objective(p, params))(phi_prime)
 
-    def losses(p: Any) -> jax.Array:
-        return per_sample_bc_losses(policy_apply(p, batch.observations), batch.actions)
+    def losses(params: Any) -> jax.Array:
+        return per_sample_bc_losses(p.policy_apply(params, p.batch.observations), p.batch.actions)
 
     _, inner_products = jax.jvp(losses, (policy_params,), (grad_j,))
-    cotangent = -(eta / weights.shape[0]) * inner_products
+    cotangent = -(p.eta / weights.shape[0]) * inner_products
     (grad_alpha,) = weight_vjp(cotangent)
     return value, grad_alpha, inner
 
@@ -228,7 +223,7 @@ def hypergradient_closed_form(
 HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
 
 
-class VACO:
+class VACO(ValueAndPolicy):
     name = "vaco"
 
     def __init__(self, config: VACOConfig, obs_dim: int, act_dim: int) -> None:
@@ -244,9 +239,8 @@ class VACO:
             )
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
             raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
-        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
-        self.value = make_value(config)
-        self.policy = PolicyPart(config, act_dim)
+        super().__init__(config, obs_dim, act_dim)
+        self.config = config
         self.meta = MetaScorer(hidden_sizes(config.hidden, config.n_layers))
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
@@ -292,16 +286,11 @@ class VACO:
         q_scale = jax.lax.stop_gradient(q_scale)
 
         meta_params = state["meta"].params
+        problem = OuterProblem(
+            weight_fn, self.policy.net.apply, q_fn, batch, noisy_obs, q_scale, cfg.virtual_lr
+        )
         outer, grad_alpha, inner = HYPERGRADIENTS[cfg.hypergradient](
-            weight_fn,
-            meta_params,
-            self.policy.net.apply,
-            q_fn,
-            state["policy"].params,
-            batch,
-            noisy_obs,
-            q_scale,
-            cfg.virtual_lr,
+            problem, meta_params, state["policy"].params
         )
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
@@ -345,9 +334,6 @@ class VACO:
 
         k1 = self.config.value_steps or steps
         return [Phase("value", k1, self.value_update), Phase("bilevel", steps, bilevel)]
-
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.policy.net.apply(state["policy"].params, obs)
 
     def weights_for(self, state: State, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""

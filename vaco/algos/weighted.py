@@ -18,8 +18,7 @@ import jax
 import jax.numpy as jnp
 
 from vaco.algos.base import Metrics, Phase, State, doc
-from vaco.algos.bc import PolicyPart
-from vaco.algos.iql import ValueConfig, awr_weights, make_value
+from vaco.algos.iql import ValueAndPolicy, ValueConfig, awr_weights
 from vaco.data.sampling import Batch
 
 
@@ -38,7 +37,7 @@ class WeightedBCConfig(ValueConfig):
     value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)
 
 
-class WeightedBC:
+class WeightedBC(ValueAndPolicy):
     name = "weighted-bc"
 
     def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:
@@ -46,16 +45,8 @@ class WeightedBC:
             from vaco.errors import VacoError
 
             raise VacoError(f"unknown weighting '{config.weighting}'; use value or awr")
-        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
-        self.value = make_value(config)
-        self.policy = PolicyPart(config, act_dim)
-
-    def init(self, key: jax.Array) -> State:
-        kv, kp = jax.random.split(key)
-        return {
-            **self.value.init(kv, self.obs_dim, self.act_dim),
-            **self.policy.init(kp, self.obs_dim),
-        }
+        super().__init__(config, obs_dim, act_dim)
+        self.config = config
 
     def value_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
         del key
@@ -77,6 +68,3 @@ class WeightedBC:
     def phases(self, steps: int) -> list[Phase]:
         k1 = self.config.value_steps or steps
         return [Phase("value", k1, self.value_update), Phase("policy", steps, self.policy_update)]
-
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.policy.net.apply(state["policy"].params, obs)
