@@ -283,3 +283,44 @@ def test_projectile_env_and_dataset() -> None:
         ds.rewards, projectile.distance(ds.observations[:, 0], angles), rtol=1e-4, atol=1e-4
     )
     assert ds.info.env_id == projectile.PROJECTILE_ENV_ID
+
+
+def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["data", "record", "InvertedPendulum-v5", "--size", "400", "--reference-episodes", "5"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    assert main([*args, "--out", str(tmp_path / "b")]) == 0
+    a, b = (tmp_path / d / "InvertedPendulum-v5-random.hdf5" for d in "ab")
+    ds = read_hdf5(a)
+    assert (
+        ds.n_transitions == 400
+        and ds.info.tier == "random"
+        and ds.info.env_id == "InvertedPendulum-v5"
+    )
+    assert ds.info.ref_min_score is not None and ds.info.ref_max_score is None
+    # Every episode ends in exactly one terminal or timeout, and s' continues within it.
+    ends = np.append(ds.episode_starts[1:], ds.n_transitions) - 1
+    assert np.all((ds.terminals[ends] + ds.timeouts[ends]) == 1)
+    inner = np.setdiff1d(np.arange(ds.n_transitions - 1), ends)
+    assert np.array_equal(ds.next_observations[inner], ds.observations[inner + 1])
+    assert ds.timeouts.sum() >= 1  # the data budget cut the unfinished episodes
+    # Same seed, same data.
+    other = read_hdf5(b)
+    for key in ("observations", "actions", "rewards", "terminals", "timeouts"):
+        assert np.array_equal(getattr(ds, key), getattr(other, key))
+    assert (
+        main(
+            [
+                "data",
+                "record",
+                "InvertedPendulum-v5",
+                "--tiers",
+                "expert",
+                "--size",
+                "10",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 2
+    )
+    assert "needs a behaviour policy" in capsys.readouterr().err

@@ -18,7 +18,8 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
     dataset = load_dataset(args.spec, download=not args.no_download)
     summary = dataset.summary()
     ref = reference_scores(dataset.info)
-    summary["ref_min_score"], summary["ref_max_score"] = ref if ref else (None, None)
+    if ref is not None:
+        summary["ref_min_score"], summary["ref_max_score"] = ref
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -26,6 +27,26 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
     for key, value in summary.items():
         shown = f"{value:.4f}" if isinstance(value, float) else value
         print(f"{key:<{width}}  {shown}")
+    return 0
+
+
+def _cmd_data_record(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from vaco.data import write_hdf5
+    from vaco.data.record import record_tier
+
+    out = Path(args.out)
+    for tier in [t for t in args.tiers.split(",") if t]:
+        dataset = record_tier(
+            args.env_id, tier, args.size, args.seed, args.policy, args.reference_episodes
+        )
+        path = write_hdf5(dataset, out / f"{args.env_id.replace('/', '_')}-{tier}.hdf5")
+        s = dataset.summary()
+        print(
+            f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, "
+            f"return mean {s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
+        )
     return 0
 
 
@@ -40,6 +61,27 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("--json", action="store_true", help="print one JSON object")
     info.add_argument("--no-download", action="store_true", help="never download Minari data")
     info.set_defaults(func=_cmd_data_info)
+    record = data_cmds.add_parser(
+        "record", help="record a D4RL-layout dataset in a Gymnasium environment"
+    )
+    record.add_argument("env_id", help="Gymnasium id with a Box action space, e.g. Hopper-v5")
+    record.add_argument(
+        "--tiers", default="random", help="comma-separated tiers (random, or a name for --policy)"
+    )
+    record.add_argument("--policy", default=None, help="a vaco-exported policy_seedN.npz to record")
+    record.add_argument(
+        "--size", type=int, default=100_000, help="transitions per tier (default 100000)"
+    )
+    record.add_argument("--seed", type=int, default=0, help="recording seed")
+    record.add_argument(
+        "--reference-episodes",
+        dest="reference_episodes",
+        type=int,
+        default=100,
+        help="episodes for the random reference score (default 100; 0 skips)",
+    )
+    record.add_argument("--out", default="datasets", help="output directory (default datasets/)")
+    record.set_defaults(func=_cmd_data_record)
 
     from vaco import runner_cli
 

@@ -1,0 +1,193 @@
+"""Record D4RL-layout datasets by rolling policies out in Gymnasium environments.
+
+Rollouts are batched: ``n_envs`` environments step together and the policy is called once per
+step for all of them. Episode ``k`` of a recording with seed ``s`` resets with seed
+``RECORD_SEED_BASE + 10_000 * s + k``, so the same call gives the same bytes.
+
+A recording ends when ``size`` transitions are collected; each environment's unfinished
+episode is cut there and its last row flagged as a timeout (a truncation, not a terminal).
+Episodes are stored contiguously, environment by environment.
+
+What is implemented: the ``random`` tier (a uniform policy) and recording any vaco-exported
+policy (``policy_seedN.npz``) as a named tier; reference scores from 100-episode averages.
+What is not yet: training SAC behaviour policies and the shipped zoo (issue 5).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import vaco.envs  # noqa: F401  (registers vaco's environments)
+from vaco.data.dataset import Dataset, DatasetInfo
+from vaco.errors import VacoError
+from vaco.evaluate import make_env
+
+RECORD_SEED_BASE = 7_000_001
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def uniform_policy(action_space: gym.spaces.Box, seed: int) -> Policy:
+    rng = np.random.default_rng(seed)
+    low, high = np.asarray(action_space.low, np.float32), np.asarray(action_space.high, np.float32)
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        return rng.uniform(low, high, size=(len(obs), *low.shape)).astype(np.float32)
+
+    return act
+
+
+def collect(
+    policy: Policy, env_id: str, size: int, seed: int, n_envs: int = 8
+) -> dict[str, np.ndarray]:
+    """``size`` transitions of ``policy`` in ``env_id``, as D4RL-layout arrays."""
+    if size <= 0:
+        raise VacoError(f"dataset size must be positive, got {size}")
+    n_envs = max(1, min(n_envs, size))
+    envs = [make_env(env_id) for _ in range(n_envs)]
+    per_env: list[dict[str, list[Any]]] = [
+        {k: [] for k in ("obs", "act", "rew", "next", "term", "tout")} for _ in envs
+    ]
+    episode = 0
+    obs = []
+    for env in envs:
+        o, _ = env.reset(seed=RECORD_SEED_BASE + 10_000 * seed + episode)
+        episode += 1
+        obs.append(np.asarray(o, np.float32).reshape(-1))
+    collected = 0
+    while collected < size:
+        actions = np.asarray(policy(np.stack(obs)))
+        for i, env in enumerate(envs):
+            if collected >= size:
+                break
+            o2, r, term, trunc, _ = env.step(actions[i])
+            o2 = np.asarray(o2, np.float32).reshape(-1)
+            buf = per_env[i]
+            buf["obs"].append(obs[i])
+            buf["act"].append(np.asarray(actions[i], np.float32).reshape(-1))
+            buf["rew"].append(float(r))
+            buf["next"].append(o2)
+            buf["term"].append(bool(term))
+            buf["tout"].append(bool(trunc) and not term)
+            collected += 1
+            if term or trunc:
+                o2, _ = env.reset(seed=RECORD_SEED_BASE + 10_000 * seed + episode)
+                episode += 1
+                o2 = np.asarray(o2, np.float32).reshape(-1)
+            obs[i] = o2
+    for env in envs:
+        env.close()
+    parts: dict[str, list[np.ndarray]] = {
+        k: []
+        for k in (
+            "observations",
+            "actions",
+            "rewards",
+            "next_observations",
+            "terminals",
+            "timeouts",
+        )
+    }
+    for buf in per_env:
+        if not buf["obs"]:
+            continue
+        timeouts = np.asarray(buf["tout"], dtype=bool)
+        terminals = np.asarray(buf["term"], dtype=bool)
+        if not (terminals[-1] or timeouts[-1]):
+            timeouts[-1] = True  # the data budget cut this episode
+        parts["observations"].append(np.stack(buf["obs"]))
+        parts["actions"].append(np.stack(buf["act"]))
+        parts["rewards"].append(np.asarray(buf["rew"], np.float32))
+        parts["next_observations"].append(np.stack(buf["next"]))
+        parts["terminals"].append(terminals.astype(np.float32))
+        parts["timeouts"].append(timeouts.astype(np.float32))
+    return {k: np.concatenate(v).astype(np.float32) for k, v in parts.items()}
+
+
+def average_return(policy: Policy, env_id: str, episodes: int, seed: int) -> float:
+    """Mean undiscounted return over ``episodes`` full episodes (D4RL used 100)."""
+    from vaco.evaluate import evaluate
+
+    return float(
+        evaluate(
+            lambda o: policy(o.reshape(-1, o.shape[-1])).reshape(*o.shape[:-1], -1),
+            env_id,
+            [seed],
+            episodes,
+        ).mean()
+    )
+
+
+def make_dataset(arrays: dict[str, np.ndarray], info: DatasetInfo) -> Dataset:
+    from vaco.data.dataset import episode_starts_from_flags
+
+    return Dataset(
+        **arrays,
+        episode_starts=episode_starts_from_flags(arrays["terminals"], arrays["timeouts"]),
+        info=info,
+    )
+
+
+def record_tier(
+    env_id: str,
+    tier: str,
+    size: int,
+    seed: int,
+    policy_path: str | None = None,
+    reference_episodes: int = 100,
+    n_envs: int = 8,
+) -> Dataset:
+    """One tier: ``random`` (uniform actions) or any name with a vaco-exported policy file.
+
+    The dataset's ``ref_min_score`` is the random policy's average return over
+    ``reference_episodes`` episodes, as D4RL computed it; ``ref_max_score`` comes from D4RL's
+    table when the environment belongs to a D4RL family (an expert of our own is not trained
+    yet).
+    """
+    from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
+
+    probe = make_env(env_id)
+    space = probe.action_space
+    probe.close()
+    if not isinstance(space, gym.spaces.Box):
+        raise VacoError(f"{env_id}: recording needs a continuous (Box) action space")
+    if tier == "random":
+        policy = uniform_policy(space, seed)
+        how = "uniform random actions"
+    elif policy_path is not None:
+        from vaco.export import NumpyPolicy
+
+        policy = NumpyPolicy.load(policy_path)
+        how = f"vaco-exported policy {policy_path}"
+    else:
+        raise VacoError(
+            f"tier '{tier}' needs a behaviour policy: pass --policy FILE.npz (only 'random' needs none)"
+        )
+    arrays = collect(policy, env_id, size, seed, n_envs)
+    ref_min = (
+        average_return(uniform_policy(space, seed + 1), env_id, reference_episodes, seed)
+        if reference_episodes
+        else None
+    )
+    family = env_family(env_id)
+    ref_max = D4RL_REFERENCE_SCORES[family][1] if family else None
+    info = DatasetInfo(
+        name=f"{env_id}-{tier}",
+        env_id=env_id,
+        ref_min_score=ref_min,
+        ref_max_score=ref_max,
+        tier=tier,
+        source="vaco",
+        extra={
+            "how": how,
+            "seed": seed,
+            "size": size,
+            "reference_episodes": reference_episodes,
+            "ref_max_source": "d4rl table" if family else None,
+            "env_spec_version": gym.spec(env_id).version,
+        },
+    )
+    return make_dataset(arrays, info)
