@@ -39,7 +39,12 @@ def policy_quality(policy_path: Path, heights: np.ndarray) -> tuple[float, float
 
 
 def run_algo(
-    algo: str, seeds: tuple[int, ...], steps: int, options: dict[str, str], workdir: Path
+    algo: str,
+    seeds: tuple[int, ...],
+    steps: int,
+    options: dict[str, str],
+    workdir: Path,
+    dataset: str = "projectile",
 ) -> dict:
     out = workdir / algo
     shutil.rmtree(out, ignore_errors=True)
@@ -47,6 +52,7 @@ def run_algo(
     result = train(
         RunConfig(
             algo=algo,
+            dataset=dataset,
             seeds=seeds,
             steps=steps,
             eval_episodes=100,
@@ -91,13 +97,18 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     parser.add_argument("--tag", default="main")
+    parser.add_argument(
+        "--dataset", default="projectile", help="projectile or projectile-medium-expert"
+    )
     parser.add_argument("--workdir", default="runs/projectile-bench")
     args = parser.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
     options = dict(kv.split("=", 1) for kv in args.set)
     rows = []
     for algo in args.algos.split(","):
-        row = run_algo(algo, seeds, args.steps, options, Path(args.workdir) / args.tag)
+        row = run_algo(
+            algo, seeds, args.steps, options, Path(args.workdir) / args.tag, args.dataset
+        )
         rows.append(row)
         extra = ""
         if "pearson_weight_advantage" in row:
@@ -110,6 +121,7 @@ def main() -> None:
         )
     report = {
         "seeds": list(seeds),
+        "dataset": args.dataset,
         "steps_per_phase": args.steps,
         "options": options,
         "rows": rows,

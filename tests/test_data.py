@@ -286,7 +286,16 @@ def test_projectile_env_and_dataset() -> None:
 
 
 def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    args = ["data", "record", "InvertedPendulum-v5", "--size", "400", "--reference-episodes", "5"]
+    args = [
+        "data",
+        "record",
+        "InvertedPendulum-v5",
+        "--size",
+        "400",
+        "--reference-episodes",
+        "5",
+        "--no-minari",
+    ]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
     assert main([*args, "--out", str(tmp_path / "b")]) == 0
     a, b = (tmp_path / d / "InvertedPendulum-v5-random.hdf5" for d in "ab")
@@ -307,20 +316,66 @@ def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixt
     other = read_hdf5(b)
     for key in ("observations", "actions", "rewards", "terminals", "timeouts"):
         assert np.array_equal(getattr(ds, key), getattr(other, key))
-    assert (
-        main(
-            [
-                "data",
-                "record",
-                "InvertedPendulum-v5",
-                "--tiers",
-                "expert",
-                "--size",
-                "10",
-                "--out",
-                str(tmp_path),
-            ]
+    bad = ["data", "record", "InvertedPendulum-v5", "--tiers", "expertish", "--out", str(tmp_path)]
+    assert main(bad) == 2
+    assert "unknown tier(s) ['expertish']" in capsys.readouterr().err
+    ok = [
+        "data",
+        "record",
+        "InvertedPendulum-v5",
+        "--tiers",
+        "mine",
+        "--policy",
+        str(tmp_path / "none.npz"),
+    ]
+    assert main([*ok, "--out", str(tmp_path)]) == 2
+    assert "no such policy file" in capsys.readouterr().err
+
+
+def test_record_sac_tiers_tiny(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("minari")
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    tiers = "random,medium,medium-replay,expert,medium-expert"
+    args = [
+        "data",
+        "record",
+        "Pendulum-v1",
+        "--tiers",
+        tiers,
+        "--size",
+        "400",
+        "--sac-steps",
+        "600",
+        "--sac-hidden",
+        "16",
+        "--reference-episodes",
+        "2",
+        "--out",
+        str(tmp_path / "d"),
+    ]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "Minari dataset vaco/pendulum/medium-expert-v0" in out
+    sets = {t: read_hdf5(tmp_path / "d" / f"Pendulum-v1-{t}.hdf5") for t in tiers.split(",")}
+    assert sets["medium-expert"].n_transitions == 800
+    assert sets["medium-replay"].info.extra["up_to_step"] == sets["medium-replay"].n_transitions
+    for t, ds in sets.items():
+        assert (
+            ds.info.tier == t
+            and ds.info.ref_min_score is not None
+            and ds.info.ref_max_score is not None
         )
-        == 2
-    )
-    assert "needs a behaviour policy" in capsys.readouterr().err
+        assert ds.info.extra["sac_steps"] == 600
+        ends = np.append(ds.episode_starts[1:], ds.n_transitions) - 1
+        assert np.all((ds.terminals[ends] + ds.timeouts[ends]) == 1)
+        back = read_minari(f"vaco/pendulum/{t}-v0", download=False)
+        assert back.n_transitions == ds.n_transitions and np.allclose(
+            back.observations, ds.observations
+        )
+        assert (back.info.ref_min_score, back.info.ref_max_score) == (
+            ds.info.ref_min_score,
+            ds.info.ref_max_score,
+        )
+    assert len(list((tmp_path / "d" / "behaviour").glob("sac_step*.npz"))) >= 2

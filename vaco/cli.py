@@ -7,6 +7,7 @@ and no traceback.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 from collections.abc import Sequence
@@ -37,11 +38,39 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
     from vaco.data.record import record_tier
 
     out = Path(args.out)
-    for tier in [t for t in args.tiers.split(",") if t]:
-        dataset = record_tier(
-            args.env_id, tier, args.size, args.seed, args.policy, args.reference_episodes
+    tiers = [t for t in args.tiers.split(",") if t]
+    if args.policy is not None or tiers == ["random"]:
+        datasets = {
+            t: record_tier(
+                args.env_id, t, args.size, args.seed, args.policy, args.reference_episodes
+            )
+            for t in tiers
+        }
+    else:
+        from vaco.behaviour.sac import SACConfig
+        from vaco.data.record import record_sac_tiers
+
+        config = SACConfig(
+            hidden=args.sac_hidden,
+            learning_starts=min(5000, args.sac_steps // 2),
+            snapshot_every=max(1, args.sac_steps // 20),
         )
+        datasets = record_sac_tiers(
+            args.env_id,
+            tiers,
+            args.size,
+            args.seed,
+            args.sac_steps,
+            out,
+            args.reference_episodes,
+            config,
+        )
+    for tier, dataset in datasets.items():
         path = write_hdf5(dataset, out / f"{args.env_id.replace('/', '_')}-{tier}.hdf5")
+        if not args.no_minari and importlib.util.find_spec("minari") is not None:
+            from vaco.data.minari_io import minari_id, write_minari
+
+            print(f"Minari dataset {write_minari(dataset, minari_id(args.env_id, tier))}")
         s = dataset.summary()
         print(
             f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, "
@@ -80,7 +109,20 @@ def build_parser() -> argparse.ArgumentParser:
         default=100,
         help="episodes for the random reference score (default 100; 0 skips)",
     )
+    record.add_argument(
+        "--sac-steps",
+        dest="sac_steps",
+        type=int,
+        default=1_000_000,
+        help="SAC training steps for the behaviour policies (default 1M, as D4RL)",
+    )
+    record.add_argument(
+        "--sac-hidden", dest="sac_hidden", type=int, default=256, help="SAC hidden units"
+    )
     record.add_argument("--out", default="datasets", help="output directory (default datasets/)")
+    record.add_argument(
+        "--no-minari", action="store_true", help="do not also store a Minari dataset"
+    )
     record.set_defaults(func=_cmd_data_record)
 
     from vaco import runner_cli

@@ -62,8 +62,17 @@ class NumpyPolicy:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> NumpyPolicy:
-        with np.load(path, allow_pickle=False) as data:
-            return cls({k: data[k] for k in data.files})
+        from vaco.errors import VacoError
+
+        if not Path(path).is_file():
+            raise VacoError(f"{path}: no such policy file; give a policy_seedN.npz from a vaco run")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                return cls({k: data[k] for k in data.files})
+        except (OSError, ValueError, KeyError) as exc:
+            raise VacoError(
+                f"{path}: not a vaco policy file ({exc}); export one with vaco train"
+            ) from exc
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         x = (np.asarray(obs, np.float32) - self.obs_mean) / self.obs_std

@@ -113,6 +113,26 @@ def _read_progress(wdir: Path) -> dict[str, Any] | None:
         return None
 
 
+def _show(
+    bar: Any, states: list[dict[str, Any] | None], phases: list[Any], run: Any, n: int
+) -> None:
+    """Advance the bar to the slowest worker; redraw only when its step changes."""
+    if not all(states):
+        return
+    known = [p for p in states if p is not None]
+    slowest = min(known, key=lambda p: p["global_step"])
+    if slowest["global_step"] == bar.n:
+        return
+    phase = phases[min(slowest["phase"], len(phases) - 1)].name
+    bar.set_description(f"{phase} ({n} processes)", refresh=False)
+    evals = [p["evals"][-1] for p in known if p["evals"]]
+    if len(evals) == len(known) and len({e["step"] for e in evals}) == 1:
+        scores = run.scores(np.concatenate([np.asarray(e["returns"]) for e in evals]))
+        if scores is not None:
+            bar.set_postfix(score=f"{float(scores.mean()):.1f}", refresh=False)
+    bar.update(slowest["global_step"] - bar.n)
+
+
 def _watch(
     procs: list[Any], workers: list[tuple[Path, list[int]]], run: Any, progress_bar: bool
 ) -> None:
@@ -134,19 +154,7 @@ def _watch(
         while True:
             codes = [p.poll() if p is not None else 0 for p in procs]
             if bar is not None:
-                states = [_read_progress(w) for w, _ in workers]
-                if all(states):
-                    slowest = min(states, key=lambda p: p["global_step"])  # type: ignore[index]
-                    assert slowest is not None
-                    bar.update(slowest["global_step"] - bar.n)
-                    phase = phases[min(slowest["phase"], len(phases) - 1)].name
-                    bar.set_description(f"{phase} ({len(workers)} processes)")
-                    evals = [p["evals"][-1] for p in states if p and p["evals"]]
-                    if len(evals) == len(states) and len({e["step"] for e in evals}) == 1:
-                        returns = np.concatenate([np.asarray(e["returns"]) for e in evals])
-                        scores = run.scores(returns)
-                        if scores is not None:
-                            bar.set_postfix(score=f"{float(scores.mean()):.1f}")
+                _show(bar, [_read_progress(w) for w, _ in workers], phases, run, len(workers))
             failed = [i for i, c in enumerate(codes) if c not in (None, 0)]
             if failed:
                 for p in procs:

@@ -110,3 +110,55 @@ def _info(dataset_id: str, ds: Any) -> DatasetInfo:
             "minari_version": meta.get("minari_version"),
         },
     )
+
+
+def minari_id(env_id: str, tier: str) -> str:
+    """``vaco/<env name>/<tier>-v0``: Minari's namespace/env/dataset-version form."""
+    name = env_id.split("/")[-1].split("-v")[0].lower()
+    return f"vaco/{name}/{tier}-v0"
+
+
+def write_minari(dataset: Dataset, dataset_id: str) -> str:
+    """Store ``dataset`` as a local Minari dataset (under ``MINARI_DATASETS_PATH``).
+
+    Each episode becomes one Minari episode with ``T + 1`` observations (its states, then the
+    last next state). Reference scores and the environment id go into Minari's metadata.
+    """
+    minari = _minari()
+    from minari.data_collector import EpisodeBuffer
+
+    if dataset.info.env_id is None:
+        raise VacoError(f"{dataset.info.name}: a Minari dataset needs an environment id")
+    if dataset_id in minari.list_local_datasets():
+        raise VacoError(
+            f"Minari dataset {dataset_id} already exists; delete it with `minari delete {dataset_id}`"
+        )
+    ends = np.append(dataset.episode_starts[1:], dataset.n_transitions)
+    buffers = []
+    for i, (start, end) in enumerate(zip(dataset.episode_starts, ends, strict=True)):
+        obs = np.concatenate(
+            [dataset.observations[start:end], dataset.next_observations[end - 1 : end]]
+        )
+        buffers.append(
+            EpisodeBuffer(
+                id=i,
+                observations=obs,
+                actions=dataset.actions[start:end],
+                rewards=list(dataset.rewards[start:end].astype(float)),
+                terminations=list(dataset.terminals[start:end] > 0),
+                truncations=list(dataset.timeouts[start:end] > 0),
+            )
+        )
+    minari.create_dataset_from_buffers(
+        dataset_id=dataset_id,
+        buffer=buffers,
+        env=dataset.info.env_id,
+        algorithm_name=str(dataset.info.extra.get("behaviour", "vaco")),
+        ref_min_score=dataset.info.ref_min_score,
+        ref_max_score=dataset.info.ref_max_score,
+        description=f"vaco-recorded {dataset.info.tier} tier of {dataset.info.env_id}",
+        author="vaco",
+        author_email="unknown",
+        code_permalink="unknown",
+    )
+    return dataset_id

@@ -191,3 +191,112 @@ def record_tier(
         },
     )
     return make_dataset(arrays, info)
+
+
+SAC_TIERS = ("random", "medium", "medium-replay", "expert", "medium-expert")
+
+
+def record_sac_tiers(
+    env_id: str,
+    tiers: list[str],
+    size: int,
+    seed: int,
+    sac_steps: int,
+    workdir: Any,
+    reference_episodes: int = 100,
+    sac_config: Any = None,
+    n_envs: int = 8,
+) -> dict[str, Dataset]:
+    """D4RL's tiers from one SAC run (paper, Appendix A.1).
+
+    ``expert`` is the last snapshot; ``medium`` the first snapshot whose return reaches a third
+    of the way from the random policy's return to the expert's (a third of the expert's return
+    when the random return is 0, as in D4RL, and still meaningful when returns are negative);
+    ``medium-replay`` the replay buffer up to that snapshot; ``medium-expert`` the medium and
+    expert recordings concatenated. Reference scores: the random and expert policies' average
+    returns over ``reference_episodes`` episodes.
+    """
+    from pathlib import Path
+
+    from vaco.behaviour.sac import train_sac
+    from vaco.export import NumpyPolicy
+
+    unknown = [t for t in tiers if t not in SAC_TIERS]
+    if unknown:
+        raise VacoError(f"unknown tier(s) {unknown}; choose from {', '.join(SAC_TIERS)}")
+    probe = make_env(env_id)
+    space = probe.action_space
+    probe.close()
+    if not isinstance(space, gym.spaces.Box):
+        raise VacoError(f"{env_id}: recording needs a continuous (Box) action space")
+    snapshots, buffer = train_sac(env_id, sac_steps, Path(workdir) / "behaviour", seed, sac_config)
+    expert = snapshots[-1]
+    random_return = average_return(
+        uniform_policy(space, seed + 1), env_id, reference_episodes, seed
+    )
+    expert_return = average_return(NumpyPolicy.load(expert.path), env_id, reference_episodes, seed)
+    third = random_return + (expert_return - random_return) / 3.0
+    medium = next((s for s in snapshots if s.eval_return >= third), expert)
+    common = {
+        "seed": seed,
+        "behaviour": "SAC (vaco.behaviour.sac)",
+        "sac_steps": sac_steps,
+        "reference_episodes": reference_episodes,
+        "env_spec_version": gym.spec(env_id).version,
+        "snapshots": [(s.step, s.eval_return) for s in snapshots],
+    }
+
+    def info(tier: str, **extra: Any) -> DatasetInfo:
+        return DatasetInfo(
+            name=f"{env_id}-{tier}",
+            env_id=env_id,
+            ref_min_score=random_return,
+            ref_max_score=expert_return,
+            tier=tier,
+            source="vaco",
+            extra={**common, **extra},
+        )
+
+    def rollout(policy: Policy, tier: str, **extra: Any) -> Dataset:
+        return make_dataset(collect(policy, env_id, size, seed, n_envs), info(tier, **extra))
+
+    out: dict[str, Dataset] = {}
+    if "random" in tiers:
+        out["random"] = rollout(uniform_policy(space, seed), "random", behaviour_policy="uniform")
+    need_medium = "medium" in tiers or "medium-expert" in tiers
+    need_expert = "expert" in tiers or "medium-expert" in tiers
+    if need_medium:
+        out["medium"] = rollout(
+            NumpyPolicy.load(medium.path),
+            "medium",
+            policy_step=medium.step,
+            policy_return=medium.eval_return,
+        )
+    if need_expert:
+        out["expert"] = rollout(
+            NumpyPolicy.load(expert.path),
+            "expert",
+            policy_step=expert.step,
+            policy_return=expert.eval_return,
+        )
+    if "medium-replay" in tiers:
+        replay = {k: v[: medium.step].copy() for k, v in buffer.items()}
+        if not (replay["terminals"][-1] or replay["timeouts"][-1]):
+            replay["timeouts"][-1] = 1.0  # the buffer is cut at the medium snapshot
+        out["medium-replay"] = make_dataset(replay, info("medium-replay", up_to_step=medium.step))
+    if "medium-expert" in tiers:
+        parts = {
+            k: np.concatenate([getattr(out["medium"], k), getattr(out["expert"], k)])
+            for k in (
+                "observations",
+                "actions",
+                "rewards",
+                "next_observations",
+                "terminals",
+                "timeouts",
+            )
+        }
+        out["medium-expert"] = make_dataset(
+            parts, info("medium-expert", medium_step=medium.step, expert_step=expert.step)
+        )
+    return {t: out[t] for t in tiers}
