@@ -24,15 +24,14 @@ import numpy as np
 import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.data.dataset import Dataset, DatasetInfo
 from vaco.errors import VacoError
-from vaco.evaluate import make_env
+from vaco.evaluate import env_sizes, make_env
 
 RECORD_SEED_BASE = 7_000_001
 Policy = Callable[[np.ndarray], np.ndarray]
 
 
-def uniform_policy(action_space: gym.spaces.Box, seed: int) -> Policy:
+def uniform_policy(low: np.ndarray, high: np.ndarray, seed: int) -> Policy:
     rng = np.random.default_rng(seed)
-    low, high = np.asarray(action_space.low, np.float32), np.asarray(action_space.high, np.float32)
 
     def act(obs: np.ndarray) -> np.ndarray:
         return rng.uniform(low, high, size=(len(obs), *low.shape)).astype(np.float32)
@@ -149,13 +148,9 @@ def record_tier(
     """
     from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
 
-    probe = make_env(env_id)
-    space = probe.action_space
-    probe.close()
-    if not isinstance(space, gym.spaces.Box):
-        raise VacoError(f"{env_id}: recording needs a continuous (Box) action space")
+    obs_dim, act_dim, low, high = env_sizes(env_id)
     if tier == "random":
-        policy = uniform_policy(space, seed)
+        policy = uniform_policy(low, high, seed)
         how = "uniform random actions"
     elif policy_path is not None:
         from vaco.export import NumpyPolicy
@@ -168,7 +163,7 @@ def record_tier(
         )
     arrays = collect(policy, env_id, size, seed, n_envs)
     ref_min = (
-        average_return(uniform_policy(space, seed + 1), env_id, reference_episodes, seed)
+        average_return(uniform_policy(low, high, seed + 1), env_id, reference_episodes, seed)
         if reference_episodes
         else None
     )
@@ -224,15 +219,11 @@ def record_sac_tiers(
     unknown = [t for t in tiers if t not in SAC_TIERS]
     if unknown:
         raise VacoError(f"unknown tier(s) {unknown}; choose from {', '.join(SAC_TIERS)}")
-    probe = make_env(env_id)
-    space = probe.action_space
-    probe.close()
-    if not isinstance(space, gym.spaces.Box):
-        raise VacoError(f"{env_id}: recording needs a continuous (Box) action space")
+    _, _, low, high = env_sizes(env_id)
     snapshots, buffer = train_sac(env_id, sac_steps, Path(workdir) / "behaviour", seed, sac_config)
     expert = snapshots[-1]
     random_return = average_return(
-        uniform_policy(space, seed + 1), env_id, reference_episodes, seed
+        uniform_policy(low, high, seed + 1), env_id, reference_episodes, seed
     )
     expert_return = average_return(NumpyPolicy.load(expert.path), env_id, reference_episodes, seed)
     third = random_return + (expert_return - random_return) / 3.0
@@ -262,7 +253,9 @@ def record_sac_tiers(
 
     out: dict[str, Dataset] = {}
     if "random" in tiers:
-        out["random"] = rollout(uniform_policy(space, seed), "random", behaviour_policy="uniform")
+        out["random"] = rollout(
+            uniform_policy(low, high, seed), "random", behaviour_policy="uniform"
+        )
     need_medium = "medium" in tiers or "medium-expert" in tiers
     need_expert = "expert" in tiers or "medium-expert" in tiers
     if need_medium:
