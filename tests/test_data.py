@@ -330,6 +330,33 @@ def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixt
     ]
     assert main([*ok, "--out", str(tmp_path)]) == 2
     assert "no such policy file" in capsys.readouterr().err
+    import jax
+    import jax.numpy as jnp
+
+    from vaco.export import export_policy
+    from vaco.nets import Policy
+
+    params = Policy((8, 8), 2).init(jax.random.PRNGKey(0), jnp.zeros((1, 3)))
+    wrong = export_policy(
+        tmp_path / "wrong.npz", params, np.zeros(3), np.ones(3), -np.ones(2), np.ones(2)
+    )
+    assert (
+        main(
+            [
+                "data",
+                "record",
+                "InvertedPendulum-v5",
+                "--tiers",
+                "mine",
+                "--policy",
+                str(wrong),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 2
+    )
+    assert "sizes do not match InvertedPendulum-v5" in capsys.readouterr().err
 
 
 def test_record_sac_tiers_tiny(

@@ -156,6 +156,11 @@ def record_tier(
         from vaco.export import NumpyPolicy
 
         policy = NumpyPolicy.load(policy_path)
+        if policy.obs_mean.shape[0] != obs_dim or policy.low.shape[0] != act_dim:
+            raise VacoError(
+                f"{policy_path}: the policy's observation/action sizes do not match {env_id}; "
+                "record with a policy trained for this environment"
+            )
         how = f"vaco-exported policy {policy_path}"
     else:
         raise VacoError(
