@@ -25,8 +25,8 @@ def projectile_section() -> list[str]:
         "absolute angle error, mean ± std over seeds (ddof 0). `corr(w, A)`: Pearson correlation of "
         "VACO's learned weights with the critic's advantage Q - V over the dataset, per seed.",
         "",
-        "| file | commit | steps/phase | algorithm | options | fraction of optimum | angle error (deg) | corr(w, A) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| file | commit | dataset | steps/phase | algorithm | options | fraction of optimum | angle error (deg) | corr(w, A) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for path in sorted(RESULTS.glob("projectile-*.json")):
         report = json.loads(path.read_text())
@@ -34,7 +34,7 @@ def projectile_section() -> list[str]:
             corr = ", ".join(f"{c:+.2f}" for c in row.get("pearson_weight_advantage", [])) or "-"
             opts = ", ".join(f"{k}={v}" for k, v in row["options"].items()) or "defaults"
             lines.append(
-                f"| {path.stem} | {report['commit'][:8]} | {report['steps_per_phase']} | {row['algo']} | {opts} | "
+                f"| {path.stem} | {report['commit'][:8]} | {report.get('dataset', 'projectile')} | {report['steps_per_phase']} | {row['algo']} | {opts} | "
                 f"{_pm(row['fraction_mean'], row['fraction_std'])} | {_pm(row['angle_error_mean'], row['angle_error_std'], 2)} | {corr} |"
             )
     return lines + [""]

@@ -41,9 +41,9 @@ CASES = [
     ("iql", "iql", {}, 0),
     ("iql-value-phase", "vaco", {}, 0),
     ("bc-awr (policy phase)", "bc-awr", {}, 1),
-    ("vaco bi-level, closed-form", "vaco", {}, 1),
+    ("vaco bi-level, closed-form", "vaco", {"hypergradient": "closed-form"}, 1),
     ("vaco bi-level, autodiff", "vaco", {"hypergradient": "autodiff"}, 1),
-    ("vaco-alg2 (value + bi-level)", "vaco-alg2", {}, 0),
+    ("vaco-alg2 (value + bi-level), autodiff", "vaco-alg2", {"hypergradient": "autodiff"}, 0),
 ]
 
 

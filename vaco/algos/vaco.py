@@ -85,7 +85,12 @@ class VACOConfig(ValueConfig):
     meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
     meta_use_action: bool = doc("feed the action to the meta network", True)
     meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
-    hypergradient: str = doc("closed-form (JVP) or autodiff (unrolled inner step)", "closed-form")
+    hypergradient: str = doc(
+        "autodiff (through the unrolled inner step) or closed-form (one JVP and one VJP). Both "
+        "agree to float32 precision; the closed form needs 10% fewer FLOPs but ran 5-15% slower "
+        "on our 2-core CPU (benchmarks/throughput.py), so autodiff is the default",
+        "autodiff",
+    )
     schedule: str = doc("two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase")
     value_steps: int = doc("value-phase steps K1 of Algorithm 1; 0 means as many as K2", 0)
 
