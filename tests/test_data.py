@@ -22,6 +22,7 @@ from vaco.data import (
     reference_scores,
     write_hdf5,
 )
+from vaco.data.dataset import TRANSITION_KEYS
 from vaco.data.scores import env_family
 from vaco.envs import projectile
 from vaco.errors import VacoError
@@ -90,7 +91,7 @@ def test_writer_roundtrip_keeps_metadata(tmp_path: Path, d4rl_file: Path) -> Non
     )
     assert reference_scores(back.info) == (-1.0, 9.0)
     assert back.info.extra["policy"] == "sac" and back.info.extra["seed"] == 3
-    for key in ("observations", "actions", "rewards", "next_observations", "terminals", "timeouts"):
+    for key in TRANSITION_KEYS:
         assert np.array_equal(getattr(back, key), getattr(ds, key)), key
     assert list(back.episode_starts) == list(ds.episode_starts)
     assert not list(out.parent.glob(".*tmp"))

@@ -19,6 +19,7 @@ import h5py
 import numpy as np
 
 from vaco.data.dataset import (
+    TRANSITION_KEYS,
     Dataset,
     DatasetInfo,
     as_float32,
@@ -154,14 +155,7 @@ def write_hdf5(dataset: Dataset, path: str | os.PathLike[str]) -> Path:
     os.close(fd)
     try:
         with h5py.File(tmp, "w") as f:
-            for key in (
-                "observations",
-                "actions",
-                "rewards",
-                "next_observations",
-                "terminals",
-                "timeouts",
-            ):
+            for key in TRANSITION_KEYS:
                 f.create_dataset(
                     key, data=getattr(dataset, key), compression="gzip", compression_opts=4
                 )

@@ -15,6 +15,16 @@ import numpy as np
 
 from vaco.errors import VacoError
 
+TRANSITION_KEYS = (
+    "observations",
+    "actions",
+    "rewards",
+    "next_observations",
+    "terminals",
+    "timeouts",
+)
+"""The per-transition arrays of a `Dataset`, in D4RL's names."""
+
 
 @dataclass(frozen=True)
 class DatasetInfo:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from vaco.data.dataset import Dataset, DatasetInfo, as_float32
+from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo, as_float32
 from vaco.errors import VacoError
 
 
@@ -50,7 +50,7 @@ def read_minari(dataset_id: str, download: bool = True) -> Dataset:
             f"{dataset_id}: could not load Minari dataset ({type(exc).__name__}: {exc}); "
             "check the id with `minari list local` / `minari list remote`, or your network"
         ) from exc
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in _KEYS}
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in TRANSITION_KEYS}
     starts, count = [], 0
     for ep in ds.iterate_episodes():
         obs = ep.observations
@@ -79,9 +79,6 @@ def read_minari(dataset_id: str, download: bool = True) -> Dataset:
     return Dataset(
         **arrays, episode_starts=np.asarray(starts, np.int64), info=_info(dataset_id, ds)
     )
-
-
-_KEYS = ("observations", "actions", "rewards", "next_observations", "terminals", "timeouts")
 
 
 def _info(dataset_id: str, ds: Any) -> DatasetInfo:

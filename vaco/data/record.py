@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 
 import vaco.envs  # noqa: F401  (registers vaco's environments)
-from vaco.data.dataset import Dataset, DatasetInfo
+from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
 from vaco.errors import VacoError
 from vaco.evaluate import env_sizes, make_env
 
@@ -79,17 +79,7 @@ def collect(
             obs[i] = o2
     for env in envs:
         env.close()
-    parts: dict[str, list[np.ndarray]] = {
-        k: []
-        for k in (
-            "observations",
-            "actions",
-            "rewards",
-            "next_observations",
-            "terminals",
-            "timeouts",
-        )
-    }
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in TRANSITION_KEYS}
     for buf in per_env:
         if not buf["obs"]:
             continue
@@ -285,14 +275,7 @@ def record_sac_tiers(
     if "medium-expert" in tiers:
         parts = {
             k: np.concatenate([getattr(out["medium"], k), getattr(out["expert"], k)])
-            for k in (
-                "observations",
-                "actions",
-                "rewards",
-                "next_observations",
-                "terminals",
-                "timeouts",
-            )
+            for k in TRANSITION_KEYS
         }
         out["medium-expert"] = make_dataset(
             parts, info("medium-expert", medium_step=medium.step, expert_step=expert.step)
