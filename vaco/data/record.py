@@ -110,6 +110,21 @@ def average_return(policy: Policy, env_id: str, episodes: int, seed: int) -> flo
     )
 
 
+def recorded_info(
+    env_id: str, tier: str, ref_min: float | None, ref_max: float | None, extra: dict[str, Any]
+) -> DatasetInfo:
+    """The metadata every recorded tier carries."""
+    return DatasetInfo(
+        name=f"{env_id}-{tier}",
+        env_id=env_id,
+        ref_min_score=ref_min,
+        ref_max_score=ref_max,
+        tier=tier,
+        source="vaco",
+        extra=extra,
+    )
+
+
 def make_dataset(arrays: dict[str, np.ndarray], info: DatasetInfo) -> Dataset:
     from vaco.data.dataset import episode_starts_from_flags
 
@@ -164,14 +179,12 @@ def record_tier(
     )
     family = env_family(env_id)
     ref_max = D4RL_REFERENCE_SCORES[family][1] if family else None
-    info = DatasetInfo(
-        name=f"{env_id}-{tier}",
-        env_id=env_id,
-        ref_min_score=ref_min,
-        ref_max_score=ref_max,
-        tier=tier,
-        source="vaco",
-        extra={
+    info = recorded_info(
+        env_id,
+        tier,
+        ref_min,
+        ref_max,
+        {
             "how": how,
             "seed": seed,
             "size": size,
@@ -233,15 +246,7 @@ def record_sac_tiers(
     }
 
     def info(tier: str, **extra: Any) -> DatasetInfo:
-        return DatasetInfo(
-            name=f"{env_id}-{tier}",
-            env_id=env_id,
-            ref_min_score=random_return,
-            ref_max_score=expert_return,
-            tier=tier,
-            source="vaco",
-            extra={**common, **extra},
-        )
+        return recorded_info(env_id, tier, random_return, expert_return, {**common, **extra})
 
     def rollout(policy: Policy, tier: str, **extra: Any) -> Dataset:
         return make_dataset(collect(policy, env_id, size, seed, n_envs), info(tier, **extra))
