@@ -320,7 +320,6 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
         "evals": [],
         "train_time": 0.0,
         "compile_time": 0.0,
-        "updates": 0,
     }
     if resume:
         carry, progress = load_checkpoint(out / CHECKPOINT, carry)
@@ -376,7 +375,6 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
                 carry = new_carry
                 step += n
                 progress["global_step"] += n
-                progress["updates"] += n
                 g = progress["global_step"]
                 for i, seed in enumerate(run.seeds):
                     logger.log(
@@ -458,8 +456,8 @@ def finish(
         "wall_time_s": wall,
         "train_time_s": progress["train_time"],
         "compile_time_s": progress["compile_time"],
-        "updates": progress["updates"],
-        "updates_per_s_per_seed": progress["updates"] / max(progress["train_time"], 1e-9),
+        "updates": progress["global_step"],
+        "updates_per_s_per_seed": progress["global_step"] / max(progress["train_time"], 1e-9),
         "commit": commit_id(),
         "machine": machine_id(),
     }

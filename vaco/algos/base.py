@@ -88,10 +88,6 @@ def copy_params(params: Any) -> Any:
     return jax.tree_util.tree_map(jnp.array, params)
 
 
-def global_norm(tree: Any) -> jax.Array:
-    return optax.global_norm(tree)
-
-
 def tree_rms(tree: Any) -> jax.Array:
     leaves = jax.tree_util.tree_leaves(tree)
     total = sum(jnp.sum(x**2) for x in leaves)

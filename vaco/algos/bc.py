@@ -64,9 +64,7 @@ class PolicyPart:
             return weighted_bc_loss(pred, batch.actions, weights)
 
         value, grads = jax.value_and_grad(loss)(state["policy"].params)
-        return {**state, "policy": apply_grads(self.opt, state["policy"], grads)}, {
-            "weighted_bc_loss": value
-        }
+        return self.step_with_grads(state, grads), {"weighted_bc_loss": value}
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import optax
 
 from vaco.algos.base import (
     Metrics,
@@ -34,7 +35,6 @@ from vaco.algos.base import (
     State,
     apply_grads,
     doc,
-    global_norm,
     init_net,
     make_optimizer,
     tree_rms,
@@ -313,7 +313,7 @@ class VACO(ValueAndPolicy):
             "weight_min": jnp.min(weights),
             "weight_max": jnp.max(weights),
             "weight_ess": jnp.sum(weights) ** 2 / (weights.shape[0] * jnp.sum(weights**2)),
-            "hypergrad_norm": global_norm(grad_alpha),
+            "hypergrad_norm": optax.global_norm(grad_alpha),
             "hypergrad_rms": rms,
             "hypergrad_rms_over_eps": rms / cfg.meta_adam_eps,
             "sigma": sigma,

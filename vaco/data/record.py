@@ -256,22 +256,12 @@ def record_sac_tiers(
         out["random"] = rollout(
             uniform_policy(low, high, seed), "random", behaviour_policy="uniform"
         )
-    need_medium = "medium" in tiers or "medium-expert" in tiers
-    need_expert = "expert" in tiers or "medium-expert" in tiers
-    if need_medium:
-        out["medium"] = rollout(
-            NumpyPolicy.load(medium.path),
-            "medium",
-            policy_step=medium.step,
-            policy_return=medium.eval_return,
-        )
-    if need_expert:
-        out["expert"] = rollout(
-            NumpyPolicy.load(expert.path),
-            "expert",
-            policy_step=expert.step,
-            policy_return=expert.eval_return,
-        )
+    for tier, snapshot in (("medium", medium), ("expert", expert)):
+        if tier in tiers or "medium-expert" in tiers:
+            policy = NumpyPolicy.load(snapshot.path)
+            out[tier] = rollout(
+                policy, tier, policy_step=snapshot.step, policy_return=snapshot.eval_return
+            )
     if "medium-replay" in tiers:
         replay = {k: v[: medium.step].copy() for k, v in buffer.items()}
         if not (replay["terminals"][-1] or replay["timeouts"][-1]):
