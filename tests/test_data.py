@@ -315,21 +315,15 @@ def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixt
     assert ds.timeouts.sum() >= 1  # the data budget cut the unfinished episodes
     # Same seed, same data.
     other = read_hdf5(b)
-    for key in ("observations", "actions", "rewards", "terminals", "timeouts"):
+    for key in TRANSITION_KEYS:
         assert np.array_equal(getattr(ds, key), getattr(other, key))
-    bad = ["data", "record", "InvertedPendulum-v5", "--tiers", "expertish", "--out", str(tmp_path)]
-    assert main(bad) == 2
+
+    def record(*flags: str) -> int:
+        return main(["data", "record", "InvertedPendulum-v5", *flags, "--out", str(tmp_path)])
+
+    assert record("--tiers", "expertish") == 2
     assert "unknown tier(s) ['expertish']" in capsys.readouterr().err
-    ok = [
-        "data",
-        "record",
-        "InvertedPendulum-v5",
-        "--tiers",
-        "mine",
-        "--policy",
-        str(tmp_path / "none.npz"),
-    ]
-    assert main([*ok, "--out", str(tmp_path)]) == 2
+    assert record("--tiers", "mine", "--policy", str(tmp_path / "none.npz")) == 2
     assert "no such policy file" in capsys.readouterr().err
     import jax
     import jax.numpy as jnp
@@ -341,22 +335,7 @@ def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixt
     wrong = export_policy(
         tmp_path / "wrong.npz", params, np.zeros(3), np.ones(3), -np.ones(2), np.ones(2)
     )
-    assert (
-        main(
-            [
-                "data",
-                "record",
-                "InvertedPendulum-v5",
-                "--tiers",
-                "mine",
-                "--policy",
-                str(wrong),
-                "--out",
-                str(tmp_path),
-            ]
-        )
-        == 2
-    )
+    assert record("--tiers", "mine", "--policy", str(wrong)) == 2
     assert "sizes do not match InvertedPendulum-v5" in capsys.readouterr().err
 
 
