@@ -385,4 +385,4 @@ def test_record_sac_tiers_tiny(
             ds.info.ref_min_score,
             ds.info.ref_max_score,
         )
-    assert len(list((tmp_path / "d" / "behaviour").glob("sac_step*.npz"))) >= 2
+    assert len(list((tmp_path / "d" / "behaviour" / "snapshots").glob("step*.npz"))) >= 2

@@ -79,6 +79,19 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_zoo_train(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from vaco.behaviour.sac import SACConfig, train_sac
+
+    config = SACConfig(hidden=args.sac_hidden)
+    snapshots, _ = train_sac(
+        args.env_id, args.steps, Path(args.out), args.seed, config, args.resume, print
+    )
+    print(f"{args.out}: {len(snapshots)} snapshots; last return {snapshots[-1].eval_return:.1f}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vaco", description="Offline RL with VACO and baselines.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -124,6 +137,21 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-minari", action="store_true", help="do not also store a Minari dataset"
     )
     record.set_defaults(func=_cmd_data_record)
+
+    zoo = data_cmds.add_parser("zoo", help="the shipped behaviour policies (SAC snapshots)")
+    zoo_cmds = zoo.add_subparsers(dest="zoo_command", required=True)
+    zoo_train = zoo_cmds.add_parser(
+        "train", help="train SAC with snapshots and checkpoints (resumable), for a zoo entry"
+    )
+    zoo_train.add_argument("env_id", help="Gymnasium id, e.g. Hopper-v5")
+    zoo_train.add_argument("--steps", type=int, default=1_000_000, help="environment steps")
+    zoo_train.add_argument("--seed", type=int, default=0, help="training seed")
+    zoo_train.add_argument("--out", required=True, help="training directory")
+    zoo_train.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.npz")
+    zoo_train.add_argument(
+        "--sac-hidden", dest="sac_hidden", type=int, default=256, help="SAC hidden units"
+    )
+    zoo_train.set_defaults(func=_cmd_zoo_train)
 
     from vaco import runner_cli
 

@@ -3,6 +3,10 @@
 `export_policy` writes the policy MLP's weights and the run's preprocessing into one ``.npz``;
 `NumpyPolicy` loads it and acts with NumPy alone (no JAX, no meta network), mapping raw
 environment observations to environment actions.
+
+A *Gaussian* file (SAC's actor, ``gaussian = 1``) has twice the action size at its last layer:
+the mean of the pre-tanh action, then its log-std. Calling the policy acts with ``tanh(mean)``;
+`NumpyPolicy.sample` draws ``tanh(mean + std * noise)``, as SAC acts while it trains.
 """
 
 from __future__ import annotations
@@ -29,7 +33,9 @@ def export_policy(
     obs_std: np.ndarray,
     action_low: np.ndarray,
     action_high: np.ndarray,
+    log_std_bounds: tuple[float, float] | None = None,
 ) -> Path:
+    """``log_std_bounds`` marks a Gaussian policy whose last layer also gives the log-std."""
     path = Path(path)
     arrays: dict[str, np.ndarray] = {
         "obs_mean": np.asarray(obs_mean, np.float32),
@@ -41,6 +47,9 @@ def export_policy(
     for i, (kernel, bias) in enumerate(layers):
         arrays[f"kernel_{i}"], arrays[f"bias_{i}"] = kernel, bias
     arrays["n_layers"] = np.asarray(len(layers))
+    if log_std_bounds is not None:
+        arrays["gaussian"] = np.asarray(1)
+        arrays["log_std_bounds"] = np.asarray(log_std_bounds, np.float32)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=path.parent)
     os.close(fd)
     try:
@@ -59,6 +68,8 @@ class NumpyPolicy:
         self.layers = [(arrays[f"kernel_{i}"], arrays[f"bias_{i}"]) for i in range(n)]
         self.obs_mean, self.obs_std = arrays["obs_mean"], arrays["obs_std"]
         self.low, self.high = arrays["action_low"], arrays["action_high"]
+        self.gaussian = bool(arrays.get("gaussian", 0))
+        self.log_std_bounds = arrays.get("log_std_bounds")
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> NumpyPolicy:
@@ -74,11 +85,32 @@ class NumpyPolicy:
                 f"{path}: not a vaco policy file ({exc}); export one with vaco train"
             ) from exc
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
+    @property
+    def act_dim(self) -> int:
+        return int(self.low.shape[0])
+
+    def _head(self, obs: np.ndarray) -> np.ndarray:
         x = (np.asarray(obs, np.float32) - self.obs_mean) / self.obs_std
         for i, (kernel, bias) in enumerate(self.layers):
             x = x @ kernel + bias
             if i < len(self.layers) - 1:
                 x = np.maximum(x, 0.0)
-        unit = np.tanh(x)
+        return x
+
+    def _to_env(self, unit: np.ndarray) -> np.ndarray:
         return self.low + (unit + 1.0) * 0.5 * (self.high - self.low)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self._to_env(np.tanh(self._head(obs)[..., : self.act_dim]))
+
+    def sample(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """A stochastic action of a Gaussian policy, with noise from ``rng``."""
+        from vaco.errors import VacoError
+
+        if not self.gaussian or self.log_std_bounds is None:
+            raise VacoError("this policy file is deterministic; sampling needs a SAC snapshot")
+        out = self._head(obs)
+        mean, log_std = out[..., : self.act_dim], out[..., self.act_dim :]
+        log_std = np.clip(log_std, self.log_std_bounds[0], self.log_std_bounds[1])
+        noise = rng.standard_normal(mean.shape).astype(np.float32)
+        return self._to_env(np.tanh(mean + np.exp(log_std) * noise))

@@ -2,9 +2,17 @@
 policies online and keeping snapshots along the way, as D4RL's datasets were made.
 
 `train_sac` steps one environment, stores every transition in a replay buffer that keeps
-time order (so a prefix of it is D4RL's medium-replay), updates once per step after
-``learning_starts``, and every ``snapshot_every`` steps evaluates the deterministic policy and
-exports it (`vaco.export` format, so `NumpyPolicy` runs it).
+time order (so a prefix of it is D4RL's medium-replay), and after ``learning_starts`` makes one
+update per environment step, ``train_every`` of them at a time in one compiled `lax.scan`
+(SB3's ``train_freq = gradient_steps = train_every``; 8 runs the update ~15% faster on a CPU
+than one call per step). Every ``snapshot_every`` steps it exports the Gaussian actor
+(`vaco.export` format, so `NumpyPolicy` runs it and samples from it) and evaluates its
+deterministic action.
+
+Runs survive being killed: at the first episode end after every ``checkpoint_every`` steps it
+writes ``checkpoint.npz`` (networks, optimisers, both random streams, the buffer so far), and
+``resume=True`` continues from it. A checkpoint is taken only between episodes, so the resumed
+run resets the environment exactly where the uninterrupted run did and gives the same numbers.
 
 Update (pure): critic on ``r + gamma (1 - d) (min Q'(s', a') - alpha log pi(a'|s'))``;
 actor on ``alpha log pi(a|s) - min Q(s, a)``; temperature on
@@ -13,7 +21,11 @@ actor on ``alpha log pi(a|s) - min Q(s, a)``; temperature on
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -65,7 +77,9 @@ class SACConfig:
     tau: float = 0.005
     batch_size: int = 256
     learning_starts: int = 5000
+    train_every: int = 8
     snapshot_every: int = 10_000
+    checkpoint_every: int = 20_000
     eval_episodes: int = 10
 
 
@@ -134,17 +148,26 @@ class SAC:
         new = SACState(actor, critic, polyak(s.critic_target, critic.params, cfg.tau), log_alpha)
         return new, {"critic_loss": cl, "actor_loss": al, "alpha": alpha}
 
+    def update_many(
+        self, s: SACState, batches: dict[str, jax.Array], key: jax.Array
+    ) -> tuple[SACState, dict[str, jax.Array]]:
+        """One update per leading row of ``batches``, in order; the last update's metrics."""
+        keys = jax.random.split(key, batches["obs"].shape[0])
 
-def export_snapshot(
-    path: Path, actor_params: Any, act_dim: int, low: np.ndarray, high: np.ndarray
-) -> Path:
-    """The deterministic policy ``tanh(mean)`` as a `NumpyPolicy` file."""
+        def body(state: SACState, xs: Any) -> tuple[SACState, dict[str, jax.Array]]:
+            return self.update(state, xs[0], xs[1])
+
+        s, metrics = jax.lax.scan(body, s, (batches, keys))
+        return s, jax.tree_util.tree_map(lambda m: m[-1], metrics)
+
+
+def export_snapshot(path: Path, actor_params: Any, low: np.ndarray, high: np.ndarray) -> Path:
+    """The Gaussian actor as a `NumpyPolicy` file (deterministic call: ``tanh(mean)``)."""
     params = jax.tree_util.tree_map(np.asarray, actor_params)
-    mlp = params["params"]["MLP_0"]
-    last = sorted(mlp, key=lambda n: int(n.split("_")[1]))[-1]
-    mlp[last] = {"kernel": mlp[last]["kernel"][:, :act_dim], "bias": mlp[last]["bias"][:act_dim]}
-    obs_dim = next(iter(mlp.values()))["kernel"].shape[0]
-    return export_policy(path, params, np.zeros(obs_dim), np.ones(obs_dim), low, high)
+    obs_dim = next(iter(params["params"]["MLP_0"].values()))["kernel"].shape[0]
+    return export_policy(
+        path, params, np.zeros(obs_dim), np.ones(obs_dim), low, high, (LOG_STD_MIN, LOG_STD_MAX)
+    )
 
 
 class Snapshot(NamedTuple):
@@ -153,80 +176,141 @@ class Snapshot(NamedTuple):
     eval_return: float
 
 
+BUFFER_KEYS = ("observations", "actions", "rewards", "next_observations", "terminals", "timeouts")
+
+
+def _empty_buffer(steps: int, obs_dim: int, act_dim: int) -> dict[str, np.ndarray]:
+    width = {"observations": obs_dim, "actions": act_dim, "next_observations": obs_dim}
+    return {
+        k: np.zeros((steps, width[k]) if k in width else steps, np.float32) for k in BUFFER_KEYS
+    }
+
+
 def train_sac(
-    env_id: str, steps: int, out: Path, seed: int = 0, config: SACConfig | None = None
+    env_id: str,
+    steps: int,
+    out: Path,
+    seed: int = 0,
+    config: SACConfig | None = None,
+    resume: bool = False,
+    log: Callable[[str], None] | None = None,
 ) -> tuple[list[Snapshot], dict[str, np.ndarray]]:
-    """Train SAC for ``steps`` environment steps; return the snapshots and the time-ordered
-    replay buffer (D4RL-layout arrays)."""
+    """Train SAC for ``steps`` environment steps in ``out``; return the snapshots and the
+    time-ordered replay buffer (D4RL-layout arrays).
+
+    ``out`` receives ``snapshots/step{N}.npz``, ``progress.jsonl`` (one line per snapshot) and
+    ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued.
+    """
+    from vaco.checkpoint import load_checkpoint, save_checkpoint
     from vaco.data.record import RECORD_SEED_BASE
+    from vaco.errors import VacoError
     from vaco.export import NumpyPolicy
+    from vaco.train import commit_id
 
     cfg = config or SACConfig()
-    out.mkdir(parents=True, exist_ok=True)
+    if cfg.learning_starts < cfg.batch_size or cfg.train_every < 1:
+        raise VacoError("SAC needs learning_starts >= batch_size and train_every >= 1")
+    (out / "snapshots").mkdir(parents=True, exist_ok=True)
     obs_dim, act_dim, low, high = env_sizes(env_id)
     env = make_env(env_id)
     sac = SAC(cfg, obs_dim, act_dim)
-    key = jax.random.PRNGKey(seed)
-    key, k_init = jax.random.split(key)
-    state = sac.init(k_init)
-    update = jax.jit(sac.update)
+    update = jax.jit(sac.update_many)
     act = jax.jit(sac.act)
-    buf = {
-        k: np.zeros((steps, d), np.float32)
-        for k, d in (("obs", obs_dim), ("act", act_dim), ("next_obs", obs_dim))
-    }
-    rew, term, tout = (
-        np.zeros(steps, np.float32),
-        np.zeros(steps, np.float32),
-        np.zeros(steps, np.float32),
-    )
-    rng = np.random.default_rng(seed)
-    episode = 0
+    settings = {"env_id": env_id, "steps": steps, "seed": seed, "config": asdict(cfg)}
+    ckpt_path = out / "checkpoint.npz"
+    if resume and ckpt_path.exists():
+        template = (
+            sac.init(jax.random.PRNGKey(0)),
+            jax.random.PRNGKey(0),
+            _empty_buffer(steps, obs_dim, act_dim),
+        )
+        (state, key, buf), progress = load_checkpoint(ckpt_path, template)
+        if progress["settings"] != settings:
+            raise VacoError(
+                f"{ckpt_path}: saved by a run with other settings; resume with the same "
+                "environment, steps, seed and config, or use a new --out"
+            )
+        buf = {k: np.array(v) for k, v in buf.items()}
+        rng = np.random.default_rng()
+        rng.bit_generator.state = progress["numpy_rng"]
+        t0, episode, commit = progress["t"], progress["episode"], progress["commit"]
+        snapshots = [
+            Snapshot(n, out / "snapshots" / f"step{n}.npz", r) for n, r in progress["snapshots"]
+        ]
+    else:
+        key = jax.random.PRNGKey(seed)
+        key, k_init = jax.random.split(key)
+        state = sac.init(k_init)
+        buf = _empty_buffer(steps, obs_dim, act_dim)
+        rng = np.random.default_rng(seed)
+        t0, episode, commit, snapshots = 0, 0, commit_id(), []
+        (out / "progress.jsonl").unlink(missing_ok=True)
     obs, _ = env.reset(seed=RECORD_SEED_BASE + episode)
-    snapshots: list[Snapshot] = []
-    for t in range(steps):
+    last_ckpt, started = t0, time.perf_counter()
+    unit_act = lambda a: 2 * (a - low) / (high - low) - 1  # noqa: E731
+    for t in range(t0, steps):
         if t < cfg.learning_starts:
             unit = rng.uniform(-1, 1, act_dim).astype(np.float32)
         else:
             key, k_act = jax.random.split(key)
-            unit = np.asarray(act(state.actor.params, jnp.asarray(obs, jnp.float32)[None], k_act))[
-                0
-            ]
+            obs_in = jnp.asarray(obs, jnp.float32).reshape(1, -1)
+            unit = np.asarray(act(state.actor.params, obs_in, k_act))[0]
         a = low + (unit + 1) * 0.5 * (high - low)
         nxt, r, terminated, truncated, _ = env.step(a)
-        buf["obs"][t], buf["act"][t], buf["next_obs"][t] = np.ravel(obs), a, np.ravel(nxt)
-        rew[t], term[t], tout[t] = r, float(terminated), float(truncated and not terminated)
-        obs = nxt
-        if terminated or truncated:
+        buf["observations"][t], buf["actions"][t] = np.ravel(obs), a
+        buf["next_observations"][t], buf["rewards"][t] = np.ravel(nxt), r
+        buf["terminals"][t] = float(terminated)
+        buf["timeouts"][t] = float(truncated and not terminated)
+        obs, done = nxt, terminated or truncated
+        if done:
             episode += 1
             obs, _ = env.reset(seed=RECORD_SEED_BASE + episode)
-        if t + 1 >= cfg.learning_starts:
-            idx = rng.integers(0, t + 1, cfg.batch_size)
+        if t + 1 >= cfg.learning_starts and (t + 1) % cfg.train_every == 0:
+            idx = rng.integers(0, t + 1, (cfg.train_every, cfg.batch_size))
             batch = {
-                "obs": buf["obs"][idx],
-                "act": 2 * (buf["act"][idx] - low) / (high - low) - 1,
-                "rew": rew[idx],
-                "next_obs": buf["next_obs"][idx],
-                "done": term[idx],
+                "obs": buf["observations"][idx],
+                "act": unit_act(buf["actions"][idx]),
+                "rew": buf["rewards"][idx],
+                "next_obs": buf["next_observations"][idx],
+                "done": buf["terminals"][idx],
             }
             key, k_upd = jax.random.split(key)
             state, _ = update(state, {k: jnp.asarray(v) for k, v in batch.items()}, k_upd)
         if (t + 1) % cfg.snapshot_every == 0 or t + 1 == steps:
             path = export_snapshot(
-                out / f"sac_step{t + 1}.npz", state.actor.params, act_dim, low, high
+                out / "snapshots" / f"step{t + 1}.npz", state.actor.params, low, high
             )
-            policy = NumpyPolicy.load(path)
-            ret = float(evaluate(policy, env_id, [seed], cfg.eval_episodes).mean())
+            ret = float(evaluate(NumpyPolicy.load(path), env_id, [seed], cfg.eval_episodes).mean())
             snapshots.append(Snapshot(t + 1, path, ret))
+            rate = (t + 1 - t0) / (time.perf_counter() - started)
+            line = {"step": t + 1, "eval_return": ret, "steps_per_s": rate}
+            with open(out / "progress.jsonl", "a") as f:
+                f.write(json.dumps(line) + "\n")
+            if log:
+                log(f"step {t + 1}: return {ret:.1f} ({rate:.0f} steps/s)")
+        if done and t + 1 - last_ckpt >= cfg.checkpoint_every and t + 1 < steps:
+            progress = {
+                "settings": settings,
+                "t": t + 1,
+                "episode": episode,
+                "commit": commit,
+                "numpy_rng": rng.bit_generator.state,
+                "snapshots": [(s.step, s.eval_return) for s in snapshots],
+            }
+            save_checkpoint(ckpt_path, (state, key, buf), progress)
+            last_ckpt = t + 1
     env.close()
-    if not (term[-1] or tout[-1]):
-        tout[-1] = 1.0
-    arrays = {
-        "observations": buf["obs"],
-        "actions": buf["act"],
-        "rewards": rew,
-        "next_observations": buf["next_obs"],
-        "terminals": term,
-        "timeouts": tout,
-    }
-    return snapshots, arrays
+    if not (buf["terminals"][-1] or buf["timeouts"][-1]):
+        buf["timeouts"][-1] = 1.0
+    with open(out / "run.json.tmp", "w") as f:
+        json.dump(
+            {
+                **settings,
+                "commit": commit,
+                "snapshots": [(s.step, s.eval_return) for s in snapshots],
+            },
+            f,
+            indent=1,
+        )
+    os.replace(out / "run.json.tmp", out / "run.json")
+    return snapshots, buf
