@@ -34,31 +34,35 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
 def _cmd_data_record(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vaco.data import write_hdf5
+    from vaco.data import write_hdf5, zoo
     from vaco.data.record import record_tier
 
     out = Path(args.out)
     tiers = [t for t in args.tiers.split(",") if t]
-    if args.policy is not None or tiers == ["random"]:
+    size = args.size or 100_000
+
+    zoo_name = zoo.parse_name(args.env_id)
+    if zoo_name is not None:
+        env_id, tier = zoo_name
+        datasets = {tier: zoo.rebuild(env_id, tier, args.size, args.seed)}
+        args.env_id = env_id
+    elif args.policy is not None or tiers == ["random"]:
         datasets = {
-            t: record_tier(
-                args.env_id, t, args.size, args.seed, args.policy, args.reference_episodes
-            )
+            t: record_tier(args.env_id, t, size, args.seed, args.policy, args.reference_episodes)
             for t in tiers
         }
     else:
         from vaco.behaviour.sac import SACConfig
-        from vaco.data.record import record_sac_tiers
 
         config = SACConfig(
             hidden=args.sac_hidden,
             learning_starts=min(5000, args.sac_steps // 2),
             snapshot_every=max(1, args.sac_steps // 20),
         )
-        datasets = record_sac_tiers(
+        datasets = zoo.record_sac_tiers(
             args.env_id,
             tiers,
-            args.size,
+            size,
             args.seed,
             args.sac_steps,
             out,
@@ -92,6 +96,35 @@ def _cmd_zoo_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_zoo_build(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from vaco.data import zoo
+
+    into = Path(args.into) if args.into else zoo.ZOO_DIR
+    path = zoo.build_entry(args.env_id, Path(args.run), into, args.upto)
+    print(f"zoo entry written to {path}")
+    return 0
+
+
+def _cmd_zoo_list(args: argparse.Namespace) -> int:
+    from vaco.data import zoo
+
+    print(
+        f"{'environment':<16}{'SAC steps':>10}{'random':>10}{'medium':>10}{'expert':>10}"
+        f"{'D4RL max':>10}{'expert/max':>11}  commit"
+    )
+    for env_id, m in zoo.entries().items():
+        ref = m["d4rl_ref_max_score"]
+        ratio = f"{m['expert']['return'] / ref:.0%}" if ref else "-"
+        print(
+            f"{env_id:<16}{m['sac_steps']:>10}{m['random']['return']:>10.1f}"
+            f"{m['medium']['return']:>10.1f}{m['expert']['return']:>10.1f}"
+            f"{ref if ref is not None else '-':>10}{ratio:>11}  {m['commit'][:10]}"
+        )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vaco", description="Offline RL with VACO and baselines.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -106,13 +139,20 @@ def build_parser() -> argparse.ArgumentParser:
     record = data_cmds.add_parser(
         "record", help="record a D4RL-layout dataset in a Gymnasium environment"
     )
-    record.add_argument("env_id", help="Gymnasium id with a Box action space, e.g. Hopper-v5")
+    record.add_argument(
+        "env_id",
+        help="Gymnasium id with a Box action space (Hopper-v5), or a zoo tier "
+        "(hopper-medium-replay-v5) to rebuild offline from the shipped policies",
+    )
     record.add_argument(
         "--tiers", default="random", help="comma-separated tiers (random, or a name for --policy)"
     )
     record.add_argument("--policy", default=None, help="a vaco-exported policy_seedN.npz to record")
     record.add_argument(
-        "--size", type=int, default=100_000, help="transitions per tier (default 100000)"
+        "--size",
+        type=int,
+        default=None,
+        help="transitions per tier (default 100000; from the zoo, D4RL's sizes)",
     )
     record.add_argument("--seed", type=int, default=0, help="recording seed")
     record.add_argument(
@@ -152,6 +192,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--sac-hidden", dest="sac_hidden", type=int, default=256, help="SAC hidden units"
     )
     zoo_train.set_defaults(func=_cmd_zoo_train)
+    zoo_build = zoo_cmds.add_parser(
+        "build", help="pick medium and expert from a training run and write its zoo entry"
+    )
+    zoo_build.add_argument("env_id", help="the run's Gymnasium id")
+    zoo_build.add_argument("run", help="the training directory of vaco data zoo train")
+    zoo_build.add_argument("--upto", type=int, default=None, help="use snapshots up to this step")
+    zoo_build.add_argument("--into", default=None, help="zoo folder (default: vaco's own)")
+    zoo_build.set_defaults(func=_cmd_zoo_build)
+    zoo_list = zoo_cmds.add_parser("list", help="the shipped behaviour policies and their returns")
+    zoo_list.set_defaults(func=_cmd_zoo_list)
 
     from vaco import runner_cli
 

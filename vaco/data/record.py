@@ -8,9 +8,9 @@ A recording ends when ``size`` transitions are collected; each environment's unf
 episode is cut there and its last row flagged as a timeout (a truncation, not a terminal).
 Episodes are stored contiguously, environment by environment.
 
-What is implemented: the ``random`` tier (a uniform policy) and recording any vaco-exported
-policy (``policy_seedN.npz``) as a named tier; reference scores from 100-episode averages.
-What is not yet: training SAC behaviour policies and the shipped zoo (issue 5).
+This module records the ``random`` tier (a uniform policy) and any vaco-exported policy
+(``policy_seedN.npz``) as a named tier, with reference scores from 100-episode averages. D4RL's
+SAC tiers (medium, medium-replay, expert, medium-expert) are in `vaco.data.zoo`.
 """
 
 from __future__ import annotations
@@ -194,85 +194,3 @@ def record_tier(
         },
     )
     return make_dataset(arrays, info)
-
-
-SAC_TIERS = ("random", "medium", "medium-replay", "expert", "medium-expert")
-
-
-def record_sac_tiers(
-    env_id: str,
-    tiers: list[str],
-    size: int,
-    seed: int,
-    sac_steps: int,
-    workdir: Any,
-    reference_episodes: int = 100,
-    sac_config: Any = None,
-    n_envs: int = 8,
-) -> dict[str, Dataset]:
-    """D4RL's tiers from one SAC run (paper, Appendix A.1).
-
-    ``expert`` is the last snapshot; ``medium`` the first snapshot whose return reaches a third
-    of the way from the random policy's return to the expert's (a third of the expert's return
-    when the random return is 0, as in D4RL, and still meaningful when returns are negative);
-    ``medium-replay`` the replay buffer up to that snapshot; ``medium-expert`` the medium and
-    expert recordings concatenated. Reference scores: the random and expert policies' average
-    returns over ``reference_episodes`` episodes.
-    """
-    from pathlib import Path
-
-    from vaco.behaviour.sac import train_sac
-    from vaco.export import NumpyPolicy
-
-    unknown = [t for t in tiers if t not in SAC_TIERS]
-    if unknown:
-        raise VacoError(f"unknown tier(s) {unknown}; choose from {', '.join(SAC_TIERS)}")
-    _, _, low, high = env_sizes(env_id)
-    snapshots, buffer = train_sac(env_id, sac_steps, Path(workdir) / "behaviour", seed, sac_config)
-    expert = snapshots[-1]
-    random_return = average_return(
-        uniform_policy(low, high, seed + 1), env_id, reference_episodes, seed
-    )
-    expert_return = average_return(NumpyPolicy.load(expert.path), env_id, reference_episodes, seed)
-    third = random_return + (expert_return - random_return) / 3.0
-    medium = next((s for s in snapshots if s.eval_return >= third), expert)
-    common = {
-        "seed": seed,
-        "behaviour": "SAC (vaco.behaviour.sac)",
-        "sac_steps": sac_steps,
-        "reference_episodes": reference_episodes,
-        "env_spec_version": gym.spec(env_id).version,
-        "snapshots": [(s.step, s.eval_return) for s in snapshots],
-    }
-
-    def info(tier: str, **extra: Any) -> DatasetInfo:
-        return recorded_info(env_id, tier, random_return, expert_return, {**common, **extra})
-
-    def rollout(policy: Policy, tier: str, **extra: Any) -> Dataset:
-        return make_dataset(collect(policy, env_id, size, seed, n_envs), info(tier, **extra))
-
-    out: dict[str, Dataset] = {}
-    if "random" in tiers:
-        out["random"] = rollout(
-            uniform_policy(low, high, seed), "random", behaviour_policy="uniform"
-        )
-    for tier, snapshot in (("medium", medium), ("expert", expert)):
-        if tier in tiers or "medium-expert" in tiers:
-            policy = NumpyPolicy.load(snapshot.path)
-            out[tier] = rollout(
-                policy, tier, policy_step=snapshot.step, policy_return=snapshot.eval_return
-            )
-    if "medium-replay" in tiers:
-        replay = {k: v[: medium.step].copy() for k, v in buffer.items()}
-        if not (replay["terminals"][-1] or replay["timeouts"][-1]):
-            replay["timeouts"][-1] = 1.0  # the buffer is cut at the medium snapshot
-        out["medium-replay"] = make_dataset(replay, info("medium-replay", up_to_step=medium.step))
-    if "medium-expert" in tiers:
-        parts = {
-            k: np.concatenate([getattr(out["medium"], k), getattr(out["expert"], k)])
-            for k in TRANSITION_KEYS
-        }
-        out["medium-expert"] = make_dataset(
-            parts, info("medium-expert", medium_step=medium.step, expert_step=expert.step)
-        )
-    return {t: out[t] for t in tiers}
