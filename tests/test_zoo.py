@@ -85,6 +85,8 @@ def test_rebuilt_tiers_carry_the_entry_and_its_reference_scores(tiny_zoo: Path) 
         assert ds.info.ref_min_score == manifest["random"]["return"]
         assert ds.info.ref_max_score == manifest["expert"]["return"]
         assert ds.info.extra["behaviour_commit"] == manifest["commit"]
+        assert ds.info.extra["transitions"] == ds.n_transitions
+        assert ds.info.extra["episodes"] == len(ds.episode_starts)
         ends = np.append(ds.episode_starts[1:], ds.n_transitions) - 1
         assert np.all(ds.timeouts[ends] == 1) and not ds.terminals.any()
     assert sets["medium-expert"].n_transitions == 1200
@@ -110,7 +112,7 @@ def test_zoo_names() -> None:
         zoo.parse_name("ant-medium-v5")
 
 
-def test_shipped_zoo_has_the_locomotion_policies() -> None:
+def test_shipped_zoo_has_the_locomotion_policies(capsys: pytest.CaptureFixture[str]) -> None:
     shipped = zoo.entries()
     assert {"Hopper-v5", "HalfCheetah-v5", "Walker2d-v5"} <= set(shipped)
     total = 0
@@ -123,6 +125,9 @@ def test_shipped_zoo_has_the_locomotion_policies() -> None:
         for part in manifest["replay"][1:]:
             assert (folder / part["policy"]).is_file()
     assert total < 8_000_000
+    assert main(["data", "zoo", "list"]) == 0
+    listed = capsys.readouterr().out
+    assert all(env_id in listed for env_id in shipped)
 
 
 def _sha(path: Path) -> str:
@@ -139,5 +144,7 @@ def test_rebuild_from_the_shipped_zoo_is_byte_identical(tmp_path: Path) -> None:
     manifest = zoo.load_entry("Hopper-v5")
     assert ds.n_transitions == 600 and ds.info.tier == "medium-expert"
     assert ds.info.ref_max_score == manifest["expert"]["return"]
+    assert ds.info.extra["expert_step"] == manifest["expert"]["step"] == manifest["sac_steps"]
+    assert ds.info.extra["episodes"] == len(ds.episode_starts)
     assert main([*args[:-1], "--seed", "1", "--out", str(tmp_path / "c")]) == 0
     assert _sha(tmp_path / "c" / "Hopper-v5-medium-expert.hdf5") != _sha(a)

@@ -126,12 +126,15 @@ def recorded_info(
 
 
 def make_dataset(arrays: dict[str, np.ndarray], info: DatasetInfo) -> Dataset:
+    """A recorded dataset; its metadata also counts the transitions and episodes."""
+    from dataclasses import replace
+
     from vaco.data.dataset import episode_starts_from_flags
 
+    starts = episode_starts_from_flags(arrays["terminals"], arrays["timeouts"])
+    counts = {"transitions": len(arrays["rewards"]), "episodes": len(starts)}
     return Dataset(
-        **arrays,
-        episode_starts=episode_starts_from_flags(arrays["terminals"], arrays["timeouts"]),
-        info=info,
+        **arrays, episode_starts=starts, info=replace(info, extra={**info.extra, **counts})
     )
 
 

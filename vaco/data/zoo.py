@@ -144,8 +144,17 @@ def rebuild(
 
 def tier_info(manifest: dict[str, Any], tier: str, seed: int) -> DatasetInfo:
     """A SAC tier's metadata: the zoo entry's provenance and reference scores."""
+    medium, expert = manifest["medium"]["step"], manifest["expert"]["step"]
+    behaviour = {
+        "random": "uniform random actions",
+        "medium": f"SAC actor after {medium} steps, actions sampled",
+        "expert": f"SAC actor after {expert} steps, actions sampled",
+        "medium-expert": f"SAC actors after {medium} and {expert} steps, actions sampled",
+        "medium-replay": f"SAC's replay buffer up to step {medium}",
+    }[tier]
     extra = {
-        "behaviour": "SAC (vaco.behaviour.sac)",
+        "behaviour": behaviour,
+        "behaviour_trainer": "vaco.behaviour.sac",
         "behaviour_commit": manifest["commit"],
         "sac_steps": manifest["sac_steps"],
         "sac_seed": manifest["seed"],
@@ -154,10 +163,9 @@ def tier_info(manifest: dict[str, Any], tier: str, seed: int) -> DatasetInfo:
         "env_spec_version": manifest["env_spec_version"],
     }
     if tier in ("medium", "expert", "medium-expert"):
-        extra["medium_step"] = manifest["medium"]["step"]
-        extra["expert_step"] = manifest["expert"]["step"]
+        extra["medium_step"], extra["expert_step"] = medium, expert
     if tier == "medium-replay":
-        extra["up_to_step"] = manifest["medium"]["step"]
+        extra["up_to_step"] = medium
     env_id = manifest["env_id"]
     return recorded_info(
         env_id, tier, manifest["random"]["return"], manifest["expert"]["return"], extra
