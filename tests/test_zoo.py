@@ -40,7 +40,8 @@ def test_sac_resume_matches_uninterrupted(tiny_run: Path, tmp_path: Path) -> Non
     # must give the same buffer and the same final snapshot as the run that never stopped.
     resumed = tmp_path / "resumed"
     resumed.mkdir()
-    shutil.copyfile(tiny_run / "checkpoint.npz", resumed / "checkpoint.npz")
+    for name in ("checkpoint.npz", "progress.jsonl"):
+        shutil.copyfile(tiny_run / name, resumed / name)
     with np.load(resumed / "checkpoint.npz") as ckpt:
         assert 0 < json.loads(str(ckpt["__progress__"]))["t"] < 1500
     _, buffer = train_sac(ENV, 1500, resumed, 0, TINY, resume=True)
@@ -51,6 +52,22 @@ def test_sac_resume_matches_uninterrupted(tiny_run: Path, tmp_path: Path) -> Non
     original = json.loads((tiny_run / "run.json").read_text())
     assert json.loads((resumed / "run.json").read_text())["snapshots"] == original["snapshots"]
     assert buffer["observations"][done:].any()
+
+
+def test_sac_resumed_to_more_steps_matches_a_longer_run(tiny_run: Path, tmp_path: Path) -> None:
+    longer, extended = tmp_path / "longer", tmp_path / "extended"
+    train_sac(ENV, 1750, longer, 0, TINY)
+    extended.mkdir()
+    for name in ("checkpoint.npz", "progress.jsonl"):
+        shutil.copyfile(tiny_run / name, extended / name)
+    train_sac(ENV, 1750, extended, 0, TINY, resume=True)
+    first, again = (np.load(d / "snapshots" / "step1750.npz") for d in (longer, extended))
+    assert all(np.array_equal(first[k], again[k]) for k in first.files)
+    evals = [
+        [(d["step"], d["eval_return"]) for d in map(json.loads, f.read_text().splitlines())]
+        for f in (longer / "progress.jsonl", extended / "progress.jsonl")
+    ]
+    assert evals[0] == evals[1] and [s for s, _ in evals[0]] == list(range(250, 1751, 250))
 
 
 def test_resume_refuses_other_settings(tiny_run: Path, tmp_path: Path) -> None:

@@ -196,10 +196,11 @@ def train_sac(
     log: Callable[[str], None] | None = None,
 ) -> tuple[list[Snapshot], dict[str, np.ndarray]]:
     """Train SAC for ``steps`` environment steps in ``out``; return the snapshots and the
-    time-ordered replay buffer (D4RL-layout arrays).
+        time-ordered replay buffer (D4RL-layout arrays).
 
-    ``out`` receives ``snapshots/step{N}.npz``, ``progress.jsonl`` (one line per snapshot) and
-    ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued.
+        ``out`` receives ``snapshots/step{N}.npz``, ``progress.jsonl`` (one line per snapshot) and
+        ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued, also to more steps
+    than the run first had (the same as a run started with that many).
     """
     from vaco.checkpoint import load_checkpoint, save_checkpoint
     from vaco.data.record import RECORD_SEED_BASE
@@ -218,25 +219,35 @@ def train_sac(
     act = jax.jit(sac.act)
     settings = {"env_id": env_id, "steps": steps, "seed": seed, "config": asdict(cfg)}
     ckpt_path = out / "checkpoint.npz"
+    resumed_commits: list[str] = []
     if resume and ckpt_path.exists():
+        with np.load(ckpt_path, allow_pickle=False) as data:
+            saved = json.loads(str(data["__progress__"]))
+        if {**saved["settings"], "steps": steps} != settings or steps < saved["t"]:
+            raise VacoError(
+                f"{ckpt_path}: saved by a run with other settings; resume with the same "
+                "environment, seed and config (and at least as many steps), or use a new --out"
+            )
         template = (
             sac.init(jax.random.PRNGKey(0)),
             jax.random.PRNGKey(0),
-            _empty_buffer(steps, obs_dim, act_dim),
+            _empty_buffer(saved["settings"]["steps"], obs_dim, act_dim),
         )
-        (state, key, buf), progress = load_checkpoint(ckpt_path, template)
-        if progress["settings"] != settings:
-            raise VacoError(
-                f"{ckpt_path}: saved by a run with other settings; resume with the same "
-                "environment, steps, seed and config, or use a new --out"
-            )
-        buf = {k: np.array(v) for k, v in buf.items()}
+        (state, key, saved_buf), progress = load_checkpoint(ckpt_path, template)
+        # More steps than the run first had: the buffer grows; nothing else depends on it.
+        buf = _empty_buffer(steps, obs_dim, act_dim)
+        for k, v in saved_buf.items():
+            buf[k][: progress["t"]] = np.asarray(v)[: progress["t"]]
         rng = np.random.default_rng()
         rng.bit_generator.state = progress["numpy_rng"]
         t0, episode, commit = progress["t"], progress["episode"], progress["commit"]
+        resumed_commits = [*progress.get("resumed_commits", []), commit_id()]
         snapshots = [
             Snapshot(n, out / "snapshots" / f"step{n}.npz", r) for n, r in progress["snapshots"]
         ]
+        lines = (out / "progress.jsonl").read_text().splitlines()
+        kept = [line for line in lines if json.loads(line)["step"] <= t0]
+        (out / "progress.jsonl").write_text("".join(line + "\n" for line in kept))
     else:
         key = jax.random.PRNGKey(seed)
         key, k_init = jax.random.split(key)
@@ -294,6 +305,7 @@ def train_sac(
                 "t": t + 1,
                 "episode": episode,
                 "commit": commit,
+                "resumed_commits": resumed_commits,
                 "numpy_rng": rng.bit_generator.state,
                 "snapshots": [(s.step, s.eval_return) for s in snapshots],
             }
@@ -307,6 +319,7 @@ def train_sac(
             {
                 **settings,
                 "commit": commit,
+                "resumed_commits": resumed_commits,
                 "snapshots": [(s.step, s.eval_return) for s in snapshots],
             },
             f,

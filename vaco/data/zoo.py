@@ -198,13 +198,15 @@ def _rebuild_replay(
     return collect(act, env_id, int(ends[-1]), seed, n_envs=1)
 
 
-def _run_record(workdir: Path) -> tuple[str, list[tuple[int, float]], dict[str, Any]]:
-    """(commit, snapshots, settings) of a ``vaco data zoo train`` run, finished or not."""
+def _run_record(workdir: Path) -> tuple[list[str], list[tuple[int, float]], dict[str, Any]]:
+    """(commits, snapshots, settings) of a ``vaco data zoo train`` run, finished or not; the
+    commits are the one it started at and those it was resumed at."""
     run = workdir / "run.json"
     if run.is_file():
         data = json.loads(run.read_text())
         settings = {k: data[k] for k in ("env_id", "steps", "seed", "config")}
-        return data["commit"], [(int(a), float(b)) for a, b in data["snapshots"]], settings
+        commits = [data["commit"], *data.get("resumed_commits", [])]
+        return commits, [(int(a), float(b)) for a, b in data["snapshots"]], settings
     ckpt = workdir / "checkpoint.npz"
     if not ckpt.is_file():
         raise VacoError(f"{workdir}: not a SAC training directory (no run.json or checkpoint.npz)")
@@ -212,7 +214,7 @@ def _run_record(workdir: Path) -> tuple[str, list[tuple[int, float]], dict[str, 
         progress = json.loads(str(data["__progress__"]))
     lines = (workdir / "progress.jsonl").read_text().splitlines()
     snaps = [(int(d["step"]), float(d["eval_return"])) for d in map(json.loads, lines)]
-    return progress["commit"], snaps, progress["settings"]
+    return [progress["commit"], *progress.get("resumed_commits", [])], snaps, progress["settings"]
 
 
 def build_entry(
@@ -231,7 +233,7 @@ def build_entry(
     from vaco.data.record import average_return
     from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
 
-    commit, snaps, settings = _run_record(workdir)
+    commits, snaps, settings = _run_record(workdir)
     if settings["env_id"] != env_id:
         raise VacoError(f"{workdir} trained {settings['env_id']}, not {env_id}")
     snaps = [s for s in snaps if upto is None or s[0] <= upto]
@@ -262,7 +264,8 @@ def build_entry(
         "env_id": env_id,
         "env_spec_version": gym.spec(env_id).version,
         "trainer": "vaco.behaviour.sac (vaco data zoo train)",
-        "commit": commit,
+        "commit": commits[0],
+        "resumed_at_commits": sorted(set(commits[1:]) - {commits[0]}),
         "seed": settings["seed"],
         "sac_steps": expert_step,
         "sac_config": settings["config"],
