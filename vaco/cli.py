@@ -68,6 +68,7 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
             out,
             args.reference_episodes,
             config,
+            resume=args.resume,
         )
     for tier, dataset in datasets.items():
         path = write_hdf5(dataset, out / f"{args.env_id.replace('/', '_')}-{tier}.hdf5")
@@ -175,6 +176,9 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_argument("--out", default="datasets", help="output directory (default datasets/)")
     record.add_argument(
         "--no-minari", action="store_true", help="do not also store a Minari dataset"
+    )
+    record.add_argument(
+        "--resume", action="store_true", help="continue the SAC run in OUT/behaviour"
     )
     record.set_defaults(func=_cmd_data_record)
 

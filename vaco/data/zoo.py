@@ -310,17 +310,19 @@ def record_sac_tiers(
     reference_episodes: int = 100,
     sac_config: Any = None,
     n_envs: int = 8,
+    resume: bool = False,
 ) -> dict[str, Dataset]:
-    """D4RL's tiers from one new SAC run: train in ``workdir/behaviour``, make a zoo entry of
-    it in ``workdir/zoo``, and record the tiers from that entry, except ``medium-replay``,
-    which is the run's real replay buffer up to the medium snapshot."""
+    """D4RL's tiers from one new SAC run: train in ``workdir/behaviour`` (``resume`` continues
+    a killed run there), make a zoo entry of it in ``workdir/zoo``, and record the tiers from
+    that entry, except ``medium-replay``, which is the run's real replay buffer up to the
+    medium snapshot."""
     from vaco.behaviour.sac import train_sac
 
     unknown = [t for t in tiers if t not in ZOO_TIERS]
     if unknown:
         raise VacoError(f"unknown tier(s) {unknown}; choose from {', '.join(ZOO_TIERS)}")
     run_dir, zoo_dir = Path(workdir) / "behaviour", Path(workdir) / "zoo"
-    _, buffer = train_sac(env_id, sac_steps, run_dir, seed, sac_config)
+    _, buffer = train_sac(env_id, sac_steps, run_dir, seed, sac_config, resume)
     build_entry(env_id, run_dir, zoo_dir, reference_episodes=reference_episodes, seed=seed)
     manifest = load_entry(env_id, zoo_dir)
     out = {}
