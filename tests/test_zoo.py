@@ -151,7 +151,9 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def test_rebuild_from_the_shipped_zoo_is_byte_identical(tmp_path: Path) -> None:
+def test_rebuild_from_the_shipped_zoo_is_byte_identical(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     args = ["data", "record", "hopper-medium-expert-v5", "--size", "300", "--no-minari"]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
     assert main([*args, "--out", str(tmp_path / "b")]) == 0
@@ -163,5 +165,12 @@ def test_rebuild_from_the_shipped_zoo_is_byte_identical(tmp_path: Path) -> None:
     assert ds.info.ref_max_score == manifest["expert"]["return"]
     assert ds.info.extra["expert_step"] == manifest["expert"]["step"] == manifest["sac_steps"]
     assert ds.info.extra["episodes"] == len(ds.episode_starts)
+    # Another seed, and this time also as a Minari dataset, read back by Minari itself.
+    pytest.importorskip("minari")
+    import minari
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     assert main([*args[:-1], "--seed", "1", "--out", str(tmp_path / "c")]) == 0
     assert _sha(tmp_path / "c" / "Hopper-v5-medium-expert.hdf5") != _sha(a)
+    episodes = list(minari.load_dataset("vaco/hopper/medium-expert-v0").iterate_episodes())
+    assert sum(len(e.rewards) for e in episodes) == 600
