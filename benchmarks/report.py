@@ -89,6 +89,29 @@ def throughput_section() -> list[str]:
     return lines
 
 
+def behaviour_section() -> list[str]:
+    lines = []
+    for path in sorted(RESULTS.glob("behaviour-*.json")):
+        r = json.loads(path.read_text())
+        lines += [
+            f"## Behaviour policies: {path.stem} (benchmarks/behaviour.py)",
+            "",
+            f"commit {r['commit'][:8]}, machine {r['machine']}, SAC on {r['env']}, environment steps/s.",
+            "",
+            "| SAC | runs | median |",
+            "| --- | --- | --- |",
+        ]
+        for name, runs in r["sac_steps_per_s"].items():
+            median = r["sac_steps_per_s_median"][name]
+            lines.append(f"| {name} | {', '.join(f'{x:.0f}' for x in runs)} | {median:.0f} |")
+        for tier, b in r["rebuild"].items():
+            lines.append(
+                f"\nRebuilt {r['env']} {tier} from the zoo: {b['transitions']} transitions in {b['seconds']:.0f} s."
+            )
+        lines.append("")
+    return lines
+
+
 def main() -> None:
     lines = [
         "# Benchmark results",
@@ -97,6 +120,7 @@ def main() -> None:
         "",
     ]
     lines += projectile_section() + meta_weight_section() + throughput_section()
+    lines += behaviour_section()
     (RESULTS / "RESULTS.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {RESULTS / 'RESULTS.md'}")
 
