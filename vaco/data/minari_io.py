@@ -150,6 +150,7 @@ def write_minari(dataset: Dataset, dataset_id: str) -> str:
         dataset_id=dataset_id,
         buffer=buffers,
         env=dataset.info.env_id,
+        eval_env=dataset.info.env_id,
         algorithm_name=str(dataset.info.extra.get("behaviour", "vaco")),
         ref_min_score=dataset.info.ref_min_score,
         ref_max_score=dataset.info.ref_max_score,
