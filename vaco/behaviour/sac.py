@@ -4,8 +4,9 @@ policies online and keeping snapshots along the way, as D4RL's datasets were mad
 `train_sac` steps one environment, stores every transition in a replay buffer that keeps
 time order (so a prefix of it is D4RL's medium-replay), and after ``learning_starts`` makes one
 update per environment step, ``train_every`` of them at a time in one compiled `lax.scan`
-(SB3's ``train_freq = gradient_steps = train_every``; 8 runs the update ~15% faster on a CPU
-than one call per step). Every ``snapshot_every`` steps it exports the Gaussian actor
+(SB3's ``train_freq = gradient_steps = train_every``; with 8, Hopper-v5 training ran 184
+environment steps/s on a 2-core CPU against 118 with one call per step, see
+`benchmarks/behaviour.py`). Every ``snapshot_every`` steps it exports the Gaussian actor
 (`vaco.export` format, so `NumpyPolicy` runs it and samples from it) and evaluates its
 deterministic action.
 
@@ -35,6 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from vaco.algos.base import Net, apply_grads, copy_params, init_net, make_optimizer, polyak
+from vaco.data.dataset import TRANSITION_KEYS
 from vaco.evaluate import env_sizes, evaluate, make_env
 from vaco.export import export_policy
 from vaco.nets import MLP, TwinQ, hidden_sizes
@@ -176,13 +178,10 @@ class Snapshot(NamedTuple):
     eval_return: float
 
 
-BUFFER_KEYS = ("observations", "actions", "rewards", "next_observations", "terminals", "timeouts")
-
-
 def _empty_buffer(steps: int, obs_dim: int, act_dim: int) -> dict[str, np.ndarray]:
     width = {"observations": obs_dim, "actions": act_dim, "next_observations": obs_dim}
     return {
-        k: np.zeros((steps, width[k]) if k in width else steps, np.float32) for k in BUFFER_KEYS
+        k: np.zeros((steps, width[k]) if k in width else steps, np.float32) for k in TRANSITION_KEYS
     }
 
 
@@ -196,10 +195,10 @@ def train_sac(
     log: Callable[[str], None] | None = None,
 ) -> tuple[list[Snapshot], dict[str, np.ndarray]]:
     """Train SAC for ``steps`` environment steps in ``out``; return the snapshots and the
-        time-ordered replay buffer (D4RL-layout arrays).
+    time-ordered replay buffer (D4RL-layout arrays).
 
-        ``out`` receives ``snapshots/step{N}.npz``, ``progress.jsonl`` (one line per snapshot) and
-        ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued, also to more steps
+    ``out`` receives ``snapshots/step{N}.npz``, ``progress.jsonl`` (one line per snapshot) and
+    ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued, also to more steps
     than the run first had (the same as a run started with that many).
     """
     from vaco.checkpoint import load_checkpoint, save_checkpoint

@@ -100,8 +100,7 @@ def sampling_policy(policy: NumpyPolicy, seed: int) -> Policy:
 
 
 def average_sampled_return(policy: NumpyPolicy, env_id: str, episodes: int, seed: int) -> float:
-    rng = np.random.default_rng(seed)
-    return float(evaluate(lambda o: policy.sample(o, rng), env_id, [seed], episodes).mean())
+    return float(evaluate(sampling_policy(policy, seed), env_id, [seed], episodes).mean())
 
 
 def rebuild(
