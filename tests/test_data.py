@@ -367,6 +367,9 @@ def test_record_sac_tiers_tiny(
     assert "Minari dataset vaco/pendulum/medium-expert-v0" in out
     sets = {t: read_hdf5(tmp_path / "d" / f"Pendulum-v1-{t}.hdf5") for t in tiers.split(",")}
     assert sets["medium-expert"].n_transitions == 800
+    for key in TRANSITION_KEYS:
+        both = np.concatenate([getattr(sets[t], key) for t in ("medium", "expert")])
+        assert np.array_equal(getattr(sets["medium-expert"], key), both)
     assert sets["medium-replay"].info.extra["up_to_step"] == sets["medium-replay"].n_transitions
     for t, ds in sets.items():
         assert (

@@ -40,15 +40,15 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
     out = Path(args.out)
     tiers = [t for t in args.tiers.split(",") if t]
     size = args.size or 100_000
+    env_id = args.env_id
 
-    zoo_name = zoo.parse_name(args.env_id)
+    zoo_name = zoo.parse_name(env_id)
     if zoo_name is not None:
         env_id, tier = zoo_name
         datasets = {tier: zoo.rebuild(env_id, tier, args.size, args.seed)}
-        args.env_id = env_id
     elif args.policy is not None or tiers == ["random"]:
         datasets = {
-            t: record_tier(args.env_id, t, size, args.seed, args.policy, args.reference_episodes)
+            t: record_tier(env_id, t, size, args.seed, args.policy, args.reference_episodes)
             for t in tiers
         }
     else:
@@ -60,7 +60,7 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
             snapshot_every=max(1, args.sac_steps // 20),
         )
         datasets = zoo.record_sac_tiers(
-            args.env_id,
+            env_id,
             tiers,
             size,
             args.seed,
@@ -71,11 +71,11 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
             resume=args.resume,
         )
     for tier, dataset in datasets.items():
-        path = write_hdf5(dataset, out / f"{args.env_id.replace('/', '_')}-{tier}.hdf5")
+        path = write_hdf5(dataset, out / f"{env_id.replace('/', '_')}-{tier}.hdf5")
         if not args.no_minari and importlib.util.find_spec("minari") is not None:
             from vaco.data.minari_io import minari_id, write_minari
 
-            print(f"Minari dataset {write_minari(dataset, minari_id(args.env_id, tier))}")
+            print(f"Minari dataset {write_minari(dataset, minari_id(env_id, tier))}")
         s = dataset.summary()
         print(
             f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, "

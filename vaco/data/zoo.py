@@ -137,7 +137,7 @@ def rebuild(
         parts = [sampled("medium", size or default, 0), sampled("expert", size or default, 1)]
         arrays = {k: np.concatenate([p[k] for p in parts]) for k in TRANSITION_KEYS}
     else:
-        arrays = _rebuild_replay(manifest, folder, env_id, size, seed)
+        arrays = _rebuild_replay(manifest, folder, env_id, low, high, size, seed)
     return make_dataset(arrays, tier_info(manifest, tier, seed))
 
 
@@ -172,11 +172,16 @@ def tier_info(manifest: dict[str, Any], tier: str, seed: int) -> DatasetInfo:
 
 
 def _rebuild_replay(
-    manifest: dict[str, Any], folder: Path, env_id: str, size: int | None, seed: int
+    manifest: dict[str, Any],
+    folder: Path,
+    env_id: str,
+    low: np.ndarray,
+    high: np.ndarray,
+    size: int | None,
+    seed: int,
 ) -> dict[str, np.ndarray]:
     """One environment running on, as in training, while the acting policy changes at the
     end of each stretch; so episodes cross stretch boundaries just as in the real buffer."""
-    _, _, low, high = env_sizes(env_id)
     stretches = manifest["replay"]
     total = sum(s["steps"] for s in stretches)
     scale = (size or total) / total
@@ -324,13 +329,18 @@ def record_sac_tiers(
     _, buffer = train_sac(env_id, sac_steps, run_dir, seed, sac_config, resume)
     build_entry(env_id, run_dir, zoo_dir, reference_episodes=reference_episodes, seed=seed)
     manifest = load_entry(env_id, zoo_dir)
-    out = {}
-    for tier in tiers:
+    out: dict[str, Dataset] = {}
+    for tier in sorted(tiers, key=lambda t: t == "medium-expert"):  # medium-expert last
         if tier == "medium-replay":
             replay = {k: v[: manifest["medium"]["step"]].copy() for k, v in buffer.items()}
             if not (replay["terminals"][-1] or replay["timeouts"][-1]):
                 replay["timeouts"][-1] = 1.0  # the buffer is cut at the medium snapshot
             out[tier] = make_dataset(replay, tier_info(manifest, tier, seed))
+        elif tier == "medium-expert" and "medium" in out and "expert" in out:
+            # the same rollouts `rebuild` would make again for medium-expert
+            parts = [out["medium"], out["expert"]]
+            arrays = {k: np.concatenate([getattr(p, k) for p in parts]) for k in TRANSITION_KEYS}
+            out[tier] = make_dataset(arrays, tier_info(manifest, tier, seed))
         else:
             out[tier] = rebuild(env_id, tier, size, seed, n_envs, zoo_dir)
-    return out
+    return {t: out[t] for t in tiers}
