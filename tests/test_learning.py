@@ -58,16 +58,17 @@ def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, li
 
 
 @pytest.mark.slow
-def test_meta_weights_rank_expert_data_higher(tmp_path: Path) -> None:
+def test_meta_weights_stay_spread_and_rank_expert_data_higher(tmp_path: Path) -> None:
     from vaco.analysis.weights import pearson, study_run
     from vaco.data import load_dataset
+    from vaco.logs import read_metrics
 
     run = RunConfig(
         algo="vaco",
         dataset="projectile-medium-expert",
         seeds=(0, 1),
         steps=2000,
-        chunk=1000,
+        chunk=500,
         eval_episodes=20,
         options=dict(SMALL),
         tensorboard=False,
@@ -76,7 +77,12 @@ def test_meta_weights_rank_expert_data_higher(tmp_path: Path) -> None:
     data = load_dataset("projectile-medium-expert")
     quality = data.rewards / projectile.optimal_distance(data.observations[:, 0])
     expert = np.tile([True, True, False, False], data.n_transitions // 4)
+    rows = read_metrics(tmp_path / "me" / "metrics.jsonl")
     for seed in run.seeds:
+        ess = [r["train/weight_ess"] for r in rows if r["seed"] == seed and "train/weight_ess" in r]
+        # no collapse at any point of the bi-level phase (softplus weights fell to 0.03 on
+        # hopper-medium-expert; the bounded output's worst case at ratio 20 is about 0.18)
+        assert len(ess) >= 4 and min(ess) > 0.3, ess
         w = study_run(tmp_path / "me", seed)["per_sample"]["weight"]
         share = w[expert].sum() / w.sum()
         print(

@@ -57,6 +57,13 @@ class RunLogger:
             for key, value in values.items():
                 writer.add_scalar(key, value, step)
 
+    def warn(self, step: int, seed: int, message: str) -> None:
+        """A ``warning`` row (no metrics) in metrics.jsonl."""
+        try:
+            self.file.write(json.dumps({"step": step, "seed": seed, "warning": message}) + "\n")
+        except OSError as exc:
+            raise io_error(self.path, exc) from exc
+
     def flush(self) -> int:
         try:
             self.file.flush()

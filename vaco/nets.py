@@ -58,16 +58,24 @@ class ValueNet(nn.Module):
 
 
 class MetaScorer(nn.Module):
-    """The meta-scoring network ``w_alpha(s, a, Q)``: an MLP with a softplus (positive) output.
+    """The meta-scoring network ``w_alpha(s, a, Q)``: an MLP with a positive output.
 
+    ``output="softplus"``: ``softplus(f)``, unbounded above. ``output="bounded"``:
+    ``ratio ** (tanh(f) / 2)``, so any two weights differ by at most the factor ``ratio``
+    (which bounds how far weighted BC can move from BC; see `VACOConfig.meta_output`).
     Which inputs it sees (state, action, Q) is decided by the caller, which concatenates them.
     """
 
     hidden: Sequence[int]
+    output: str = "softplus"
+    ratio: float = 20.0
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
-        return nn.softplus(MLP(self.hidden, 1)(x)[..., 0])
+        logits = MLP(self.hidden, 1)(x)[..., 0]
+        if self.output == "bounded":
+            return jnp.exp(0.5 * jnp.log(self.ratio) * jnp.tanh(logits))
+        return nn.softplus(logits)
 
 
 def hidden_sizes(width: int, n_layers: int) -> tuple[int, ...]:

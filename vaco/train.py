@@ -43,6 +43,7 @@ from vaco.data import (
     reference_scores,
     sample_batch,
 )
+from vaco.diagnostics import Calibration, ESSWatch, TierShares
 from vaco.errors import VacoError
 from vaco.evaluate import env_sizes, evaluate
 from vaco.export import export_policy
@@ -333,7 +334,19 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
     )
     phases = run.phases()
     total = sum(p.steps for p in phases)
-    data = device_arrays(run.prep.apply(run.dataset))
+    processed = run.prep.apply(run.dataset)
+    data = device_arrays(processed)
+    calibration = (
+        Calibration(run.algo, processed, run.config.discount)
+        if hasattr(run.algo, "q_values")
+        else None
+    )
+    shares = (
+        TierShares(run.algo, processed, run.dataset, run.config.batch_size)
+        if hasattr(run.algo, "weights_for")
+        else None
+    )
+    ess_watch = ESSWatch(len(run.seeds))
     bar = None
     if progress_bar:
         from tqdm import tqdm
@@ -376,13 +389,22 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
                 step += n
                 progress["global_step"] += n
                 g = progress["global_step"]
+                health: list[dict[str, float]] = [{} for _ in run.seeds]
+                for probe in (calibration, shares if phase.name != "value" else None):
+                    rows = probe.metrics(carry["state"]) if probe is not None else None
+                    for i, extra in enumerate(rows or []):
+                        health[i].update(extra)
                 for i, seed in enumerate(run.seeds):
-                    logger.log(
-                        g,
-                        seed,
-                        {f"train/{k}": float(v[:, i].mean()) for k, v in metrics.items()},
-                        phase.name,
-                    )
+                    row = {f"train/{k}": float(v[:, i].mean()) for k, v in metrics.items()}
+                    logger.log(g, seed, {**row, **health[i]}, phase.name)
+                if "weight_ess" in metrics:
+                    for i, message in ess_watch.update(metrics["weight_ess"].mean(axis=0)):
+                        logger.warn(g, run.seeds[i], message)
+                        print(f"vaco: warning: seed {run.seeds[i]}: {message}", file=sys.stderr)
+                        if bar is not None:
+                            bar.set_postfix(
+                                ess=f"{float(metrics['weight_ess'][:, i].mean()):.3f} LOW"
+                            )
                 crossed = run_cfg.eval_every > 0 and (g // run_cfg.eval_every) > (
                     (g - n) // run_cfg.eval_every
                 )

@@ -71,6 +71,10 @@ class ValueAndPolicy:
     def act(self, state: State, obs: jax.Array) -> jax.Array:
         return self.policy.net.apply(state["policy"].params, obs)
 
+    def q_values(self, state: State, obs: jax.Array, act: jax.Array) -> jax.Array:
+        """min(Q1, Q2) of the online critic (for diagnostics)."""
+        return self.value.min_q(state["critic"].params, obs, act)
+
 
 class IQL(ValueAndPolicy):
     name = "iql"

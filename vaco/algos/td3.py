@@ -137,6 +137,11 @@ class TD3:
     def act(self, state: State, obs: jax.Array) -> jax.Array:
         return self.actor.apply(state["policy"].params, obs)
 
+    def q_values(self, state: State, obs: jax.Array, act: jax.Array) -> jax.Array:
+        """min(Q1, Q2) of the online critic (for diagnostics)."""
+        q1, q2 = self.critic.apply(state["critic"].params, obs, act)
+        return jnp.minimum(q1, q2)
+
 
 class TD3BC(TD3):
     name = "td3bc"

@@ -46,6 +46,8 @@ from vaco.errors import VacoError
 from vaco.nets import MetaScorer, hidden_sizes
 
 NOISE_SCHEDULES = ("linear", "cosine", "constant")
+META_OUTPUTS = ("softplus", "bounded")
+META_Q_INPUTS = ("standardized", "scaled", "raw")
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,20 @@ class VACOConfig(ValueConfig):
         "all-zero solution (Section 4.3) cannot occur",
         True,
     )
+    meta_output: str = doc(
+        "the meta network's output (open in the paper): bounded keeps any two weights within "
+        "a factor weight_ratio of each other, an effective-sample-size floor by construction; "
+        "softplus is unbounded, and on hopper-medium-expert it collapsed onto 3% of the batch "
+        "and the policy with it (benchmarks/results/vaco-design.md)",
+        "bounded",
+    )
+    weight_ratio: float = doc("largest ratio between two weights when meta_output=bounded", 20.0)
+    meta_q_input: str = doc(
+        "how Q enters the meta network: standardized over the batch ((Q - mean) / std), "
+        "scaled (Q / mean|Q|, which keeps its sign) or raw (the critic's units, as Eq. 5 "
+        "writes it; with large Q it dominates the other inputs)",
+        "standardized",
+    )
     meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
     meta_use_action: bool = doc("feed the action to the meta network", True)
     meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
@@ -101,14 +117,20 @@ def standardize(x: jax.Array) -> jax.Array:
 
 def meta_inputs(batch: Batch, q: jax.Array, cfg: VACOConfig) -> jax.Array:
     """The meta network's input: the chosen subset of ``(s, a, Q)``, with Q standardised over
-    the batch so its scale does not depend on the reward units."""
+    the batch, or divided by its mean magnitude, so its scale does not depend on the reward
+    units."""
     parts = []
     if cfg.meta_use_state:
         parts.append(batch.observations)
     if cfg.meta_use_action:
         parts.append(batch.actions)
     if cfg.meta_use_q:
-        parts.append(standardize(q)[:, None])
+        q_in = {
+            "standardized": lambda: standardize(q),
+            "scaled": lambda: q / (jnp.mean(jnp.abs(q)) + 1e-6),
+            "raw": lambda: q,
+        }[cfg.meta_q_input]()
+        parts.append(q_in[:, None])
     return jax.lax.stop_gradient(jnp.concatenate(parts, axis=-1))
 
 
@@ -242,11 +264,23 @@ class VACO(ValueAndPolicy):
             raise VacoError(
                 f"unknown noise_schedule '{config.noise_schedule}'; use {', '.join(NOISE_SCHEDULES)}"
             )
+        if config.meta_output not in META_OUTPUTS:
+            raise VacoError(
+                f"unknown meta_output '{config.meta_output}'; use {', '.join(META_OUTPUTS)}"
+            )
+        if config.meta_q_input not in META_Q_INPUTS:
+            raise VacoError(
+                f"unknown meta_q_input '{config.meta_q_input}'; use {', '.join(META_Q_INPUTS)}"
+            )
+        if config.weight_ratio <= 1.0:
+            raise VacoError(f"weight_ratio must be above 1 (got {config.weight_ratio})")
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
             raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
         super().__init__(config, obs_dim, act_dim)
         self.config = config
-        self.meta = MetaScorer(hidden_sizes(config.hidden, config.n_layers))
+        self.meta = MetaScorer(
+            hidden_sizes(config.hidden, config.n_layers), config.meta_output, config.weight_ratio
+        )
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
             obs_dim * config.meta_use_state

@@ -18,6 +18,7 @@ import numpy as np
 
 from vaco.algos.vaco import VACO
 from vaco.data import device_arrays
+from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
 
 
@@ -86,6 +87,15 @@ def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str,
     ep = dataset.episode_ids
     ep_weight = np.bincount(ep, weights=per["weight"]) / dataset.episode_lengths
     returns = dataset.episode_returns
+    tiers = row_tiers(dataset)
+    shares = (
+        {}
+        if tiers is None
+        else {
+            str(t): float(per["weight"][tiers == t].sum() / per["weight"].sum())
+            for t in sorted(set(tiers.tolist()))
+        }
+    )
     return {
         "run": str(out),
         "seed": seed,
@@ -94,6 +104,10 @@ def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str,
         "pearson_weight_q": pearson(per["weight"], per["q"]),
         "pearson_weight_advantage": pearson(per["weight"], per["advantage"]),
         "pearson_episode_weight_return": pearson(ep_weight, returns),
+        "weight_share_by_tier": shares,
+        "row_share_by_tier": {t: float(np.mean(tiers == t)) for t in shares}
+        if tiers is not None
+        else {},
         "weight_mean": float(per["weight"].mean()),
         "weight_std": float(per["weight"].std()),
         "per_sample": per,

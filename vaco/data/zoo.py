@@ -136,13 +136,19 @@ def rebuild(
     elif tier == "medium-expert":
         parts = [sampled("medium", size or default, 0), sampled("expert", size or default, 1)]
         arrays = {k: np.concatenate([p[k] for p in parts]) for k in TRANSITION_KEYS}
+        sizes = [len(p["rewards"]) for p in parts]
+        return make_dataset(arrays, tier_info(manifest, tier, seed, sizes))
     else:
         arrays = _rebuild_replay(manifest, folder, env_id, low, high, size, seed)
     return make_dataset(arrays, tier_info(manifest, tier, seed))
 
 
-def tier_info(manifest: dict[str, Any], tier: str, seed: int) -> DatasetInfo:
-    """A SAC tier's metadata: the zoo entry's provenance and reference scores."""
+def tier_info(
+    manifest: dict[str, Any], tier: str, seed: int, part_sizes: list[int] | None = None
+) -> DatasetInfo:
+    """A SAC tier's metadata: the zoo entry's provenance and reference scores. A
+    medium-expert tier also names its parts in file order (``part_tiers`` and
+    ``part_transitions``), so analyses know which rows each behaviour made."""
     medium, expert = manifest["medium"]["step"], manifest["expert"]["step"]
     behaviour = {
         "random": "uniform random actions",
@@ -165,6 +171,8 @@ def tier_info(manifest: dict[str, Any], tier: str, seed: int) -> DatasetInfo:
         extra["medium_step"], extra["expert_step"] = medium, expert
     if tier == "medium-replay":
         extra["up_to_step"] = medium
+    if part_sizes is not None:
+        extra["part_tiers"], extra["part_transitions"] = ["medium", "expert"], part_sizes
     env_id = manifest["env_id"]
     return recorded_info(
         env_id, tier, manifest["random"]["return"], manifest["expert"]["return"], extra
@@ -340,7 +348,8 @@ def record_sac_tiers(
             # the same rollouts `rebuild` would make again for medium-expert
             parts = [out["medium"], out["expert"]]
             arrays = {k: np.concatenate([getattr(p, k) for p in parts]) for k in TRANSITION_KEYS}
-            out[tier] = make_dataset(arrays, tier_info(manifest, tier, seed))
+            sizes = [p.n_transitions for p in parts]
+            out[tier] = make_dataset(arrays, tier_info(manifest, tier, seed, sizes))
         else:
             out[tier] = rebuild(env_id, tier, size, seed, n_envs, zoo_dir)
     return {t: out[t] for t in tiers}
