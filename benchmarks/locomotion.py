@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from vaco.algos import ALGORITHMS
 from vaco.algos.base import config_fields
@@ -140,6 +141,7 @@ def bilevel_summary(directory: Path) -> dict[str, Any]:
 
 def record_cell(cell: Cell, directory: Path, results: Path, args: argparse.Namespace) -> Path:
     result = json.loads((directory / "result.json").read_text(encoding="utf-8"))
+    stored = yaml.safe_load((directory / "config.yaml").read_text(encoding="utf-8"))
     seed = result["per_seed"][str(cell.seed)]
     evals = [
         {"step": r["step"], "score": r["eval/score"]}
@@ -153,6 +155,7 @@ def record_cell(cell: Cell, directory: Path, results: Path, args: argparse.Names
         "label": cell.label,
         "algo": cell.algo,
         "options": dict(cell.options),
+        "config": stored["algorithm"],
         "seed": cell.seed,
         "budget": {
             "steps_per_phase": result["steps_per_phase"],

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from tests.conftest import write_d4rl_file
 from vaco.data import load_dataset
@@ -58,3 +60,14 @@ def test_ess_watch_warns_once_after_patience() -> None:
         messages += watch.update(np.array([0.03, 0.5]))
     assert len(messages) == 1 and messages[0][0] == 0
     assert "meta_output" in messages[0][1]
+
+
+def test_data_info_check_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from vaco.cli import main
+
+    path = tmp_path / "d.hdf5"
+    write_d4rl_file(path, [30, 40], timeout_eps=set(), next_obs=True)
+    assert main(["data", "info", str(path), "--check", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["check_next_obs_continuity"] == 1.0
+    assert summary["check_distinct_obs_fraction"] == 1.0

@@ -79,8 +79,12 @@ def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
         "train/weight_std",
         "eval/score",
         "eval/return_mean",
+        "train/q_calibration_bias",
+        "train/q_calibration_corr",
     } <= keys
-    assert all(k in ("step", "seed", "phase") or k.startswith(("train/", "eval/")) for k in keys)
+    assert all(
+        k in ("step", "seed", "phase", "warning") or k.startswith(("train/", "eval/")) for k in keys
+    )
     assert (
         sum("eval/score" in r for r in rows) == 2 * 2
     )  # evaluations at steps 60 and 80, two seeds

@@ -11,6 +11,7 @@ import importlib.util
 import json
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 
 def _cmd_data_info(args: argparse.Namespace) -> int:
@@ -21,6 +22,10 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
     ref = reference_scores(dataset.info)
     if ref is not None:
         summary["ref_min_score"], summary["ref_max_score"] = ref
+    if args.check:
+        from vaco.data.checks import sanity_report
+
+        summary.update({f"check_{k}": v for k, v in sanity_report(dataset).items()})
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -81,7 +86,24 @@ def _cmd_data_record(args: argparse.Namespace) -> int:
             f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, "
             f"return mean {s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
         )
+        _print_check(dataset)
     return 0
+
+
+def _print_check(dataset: Any) -> None:
+    """The sanity checks of a dataset just recorded, and a warning if one fails."""
+    from vaco.data.checks import sanity_report
+
+    r = sanity_report(dataset)
+    print(
+        f"  checks: next_observations continue {r['next_obs_continuity']:.4f}, distinct rows "
+        f"{r['distinct_obs_fraction']:.4f}, action R^2 from a linear fit {r['action_r2_linear']:.3f}"
+    )
+    if not r["ok"]:
+        print(
+            "vaco: warning: this dataset fails a sanity check; see vaco.data.checks",
+            file=sys.stderr,
+        )
 
 
 def _cmd_zoo_train(args: argparse.Namespace) -> int:
@@ -136,6 +158,12 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("spec", help="an hdf5 path, a Minari id, or a built-in name (projectile)")
     info.add_argument("--json", action="store_true", help="print one JSON object")
     info.add_argument("--no-download", action="store_true", help="never download Minari data")
+    info.add_argument(
+        "--check",
+        action="store_true",
+        help="also run the sanity checks (next_observations continuity, distinct rows, "
+        "actions predictable from observations)",
+    )
     info.set_defaults(func=_cmd_data_info)
     record = data_cmds.add_parser(
         "record", help="record a D4RL-layout dataset in a Gymnasium environment"
