@@ -202,3 +202,33 @@ def test_every_update_is_pure_and_finite(name: str) -> None:
         state = new
     action = algo.act(state, obs)
     assert action.shape == (8, 2) and float(jnp.max(jnp.abs(action))) <= 1.0
+
+
+def test_bounded_meta_output_and_meta_step_counts() -> None:
+    x = 10.0 * jax.random.normal(jax.random.PRNGKey(0), (64, 5))
+    meta = MetaScorer((16, 16), "bounded", 20.0)
+    w = meta.apply(meta.init(jax.random.PRNGKey(1), x), x)
+    assert float(jnp.min(w)) >= 20.0**-0.5 - 1e-6 and float(jnp.max(w)) <= 20.0**0.5 + 1e-6
+
+    obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
+    batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
+
+    def meta_after(options: dict[str, str], steps: int) -> list[jax.Array]:
+        algo = make_algorithm("vaco", 3, 2, {"hidden": "16", "batch_size": "8", **options})
+        state = algo.init(jax.random.PRNGKey(0))
+        bilevel = algo.phases(steps)[1]
+        history = [state["meta"].params]
+        for _ in range(steps):
+            state, _ = bilevel.update(state, batch, jax.random.PRNGKey(2))
+            history.append(state["meta"].params)
+        return history
+
+    def same(a: object, b: object) -> bool:
+        return all(jax.tree_util.tree_leaves(jax.tree_util.tree_map(jnp.array_equal, a, b)))
+
+    every = meta_after({"meta_every": "2"}, 3)
+    assert not same(every[0], every[1])  # step 0 updates the meta network
+    assert same(every[1], every[2])  # step 1 does not
+    assert not same(every[2], every[3])
+    once, twice = meta_after({}, 1), meta_after({"meta_steps": "2"}, 1)
+    assert not same(once[1], twice[1])

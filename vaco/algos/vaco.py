@@ -107,6 +107,16 @@ class VACOConfig(ValueConfig):
         "on our 2-core CPU (benchmarks/throughput.py), so autodiff is the default",
         "autodiff",
     )
+    meta_every: int = doc(
+        "update the meta network on every k-th bi-level step only (fewer meta steps per "
+        "policy step)",
+        1,
+    )
+    meta_steps: int = doc(
+        "meta updates per bi-level step, each a new hypergradient on the same batch at the "
+        "same policy (more meta steps per policy step)",
+        1,
+    )
     schedule: str = doc("two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase")
     value_steps: int = doc("value-phase steps K1 of Algorithm 1; 0 means as many as K2", 0)
 
@@ -272,6 +282,8 @@ class VACO(ValueAndPolicy):
             raise VacoError(
                 f"unknown meta_q_input '{config.meta_q_input}'; use {', '.join(META_Q_INPUTS)}"
             )
+        if config.meta_every < 1 or config.meta_steps < 1:
+            raise VacoError("meta_every and meta_steps must be at least 1")
         if config.weight_ratio <= 1.0:
             raise VacoError(f"weight_ratio must be above 1 (got {config.weight_ratio})")
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
@@ -335,8 +347,17 @@ class VACO(ValueAndPolicy):
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
         # phi_{t-1}. Outer loop (Eq. 9): the hypergradient was taken at the same phi_{t-1}, the
         # starting point Eq. 8 differentiates from.
+        policy_params = state["policy"].params
         state = self.policy.step_with_grads(state, inner.grads)
         meta = apply_grads(self.meta_opt, state["meta"], grad_alpha)
+        for _ in range(cfg.meta_steps - 1):
+            _, grad_more, _ = HYPERGRADIENTS[cfg.hypergradient](problem, meta.params, policy_params)
+            meta = apply_grads(self.meta_opt, meta, grad_more)
+        if cfg.meta_every > 1:
+            due = state["bilevel_step"] % cfg.meta_every == 0
+            meta = jax.tree_util.tree_map(
+                lambda new, old: jnp.where(due, new, old), meta, state["meta"]
+            )
         rms = tree_rms(grad_alpha)
         metrics = {
             "weighted_bc_loss": inner.loss,
