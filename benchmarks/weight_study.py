@@ -80,6 +80,7 @@ def main(argv: list[str] | None = None) -> None:
                 "episodes",
                 "pearson_weight_q",
                 "pearson_weight_advantage",
+                "pearson_weight_first_order_advantage",
                 "pearson_episode_weight_return",
                 "weight_share_by_tier",
                 "row_share_by_tier",
@@ -93,6 +94,7 @@ def main(argv: list[str] | None = None) -> None:
         print(
             f"{run}: Pearson(w, Q) {entry['pearson_weight_q']:+.3f}, "
             f"Pearson(episode w, return) {entry['pearson_episode_weight_return']:+.3f}, "
+            f"Pearson(w, first-order advantage) {entry['pearson_weight_first_order_advantage']:+.3f}, "
             f"shares {entry['weight_share_by_tier']}"
         )
     write_result(f"weight-study-{args.tag}", report)

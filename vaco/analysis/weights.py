@@ -36,29 +36,36 @@ def spearman(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
-    """Weights, min-Q and advantage for every transition, in batches of ``batch_size``.
+    """Weights, min-Q, the advantage ``Q - V`` and the first-order advantage
+    ``(a - pi(s)) . grad_a Q(s, pi(s))`` for every transition, in batches of ``batch_size``.
+    The last is what the one-step hypergradient rewards a sample for (vaco-design.md).
 
     Weights are normalised within each batch as in training; batches are consecutive slices
     of a fixed random permutation so every batch is a representative sample.
     """
     n = int(data.rewards.shape[0])
     order = np.random.default_rng(0).permutation(n)
-    weights, qs, vs = np.zeros(n), np.zeros(n), np.zeros(n)
+    weights, qs, vs, firsts = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
 
     @jax.jit
-    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array]:
+    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
         batch = type(data)(*(x[idx] for x in data))
         q = algo.value.min_q(state["critic"].params, batch.observations, batch.actions)
         v = algo.value.value.apply(state["value"].params, batch.observations)
-        return algo.weights_for(state, batch), q, v
+        pi = algo.act(state, batch.observations)
+        grad_a = jax.grad(
+            lambda a: jnp.sum(algo.value.min_q(state["critic"].params, batch.observations, a))
+        )(pi)
+        first = jnp.sum((batch.actions - pi) * grad_a, axis=-1)
+        return algo.weights_for(state, batch), q, v, first
 
     size = min(batch_size, n)
     padded = np.concatenate([order, order[: (-n) % size]])  # wrap around to fill the last batch
     chunks = [padded[i : i + size] for i in range(0, len(padded), size)]
     for idx in chunks:
-        w, q, v = (np.asarray(a) for a in score(jnp.asarray(idx)))
-        weights[idx], qs[idx], vs[idx] = w, q, v
-    return {"weight": weights, "q": qs, "advantage": qs - vs}
+        w, q, v, first = (np.asarray(a) for a in score(jnp.asarray(idx)))
+        weights[idx], qs[idx], vs[idx], firsts[idx] = w, q, v, first
+    return {"weight": weights, "q": qs, "advantage": qs - vs, "first_order_advantage": firsts}
 
 
 def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
@@ -103,6 +110,9 @@ def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str,
         "episodes": dataset.n_episodes,
         "pearson_weight_q": pearson(per["weight"], per["q"]),
         "pearson_weight_advantage": pearson(per["weight"], per["advantage"]),
+        "pearson_weight_first_order_advantage": pearson(
+            per["weight"], per["first_order_advantage"]
+        ),
         "pearson_episode_weight_return": pearson(ep_weight, returns),
         "weight_share_by_tier": shares,
         "row_share_by_tier": {t: float(np.mean(tiers == t)) for t in shares}
