@@ -343,3 +343,21 @@ def test_processes_mode_matches_vmap(tmp_path: Path) -> None:
         (tmp_path / "v" / "metrics.jsonl").read_text().splitlines()
     )
     assert main(["eval", str(tmp_path / "p"), "--json"]) == 0
+
+
+def test_collapsing_meta_weights_warn(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # an unbounded output with a large meta learning rate collapses within a few chunks
+    out = tmp_path / "collapse"
+    args = ["--dataset", "projectile-medium-expert", "--no-tensorboard"]
+    args += ["--set", "meta_output=softplus", "--set", "meta_lr=1e-2"]
+    assert (
+        main(
+            ["train", "--algo", "vaco", "--steps", "400", "--chunk", "100", "--seeds", "0"]
+            + ["--out", str(out), "--quiet", "--parallel", "vmap", *TINY_SET, *args]
+        )
+        == 0
+    )
+    assert "meta weights collapsed" in capsys.readouterr().err
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    warnings = [r for r in rows if "warning" in r]
+    assert len(warnings) == 1 and "meta_output" in warnings[0]["warning"]
