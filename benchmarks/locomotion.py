@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -86,8 +87,10 @@ def run_dir(out: Path, cell: Cell) -> Path:
 def train_command(cell: Cell, args: argparse.Namespace, out: Path) -> list[str]:
     directory = run_dir(out, cell)
     base = [sys.executable, "-m", "vaco.cli", "train"]
-    if (directory / "config.yaml").exists():
+    if (directory / "checkpoint.npz").exists():
         return [*base, "--resume", str(directory), "--quiet"]
+    if directory.exists():  # killed before its first checkpoint: nothing to keep
+        shutil.rmtree(directory)
     command = [
         *base,
         "--algo",
@@ -279,6 +282,12 @@ def write_table(results: Path) -> Path:
 
 def run_grid(cells: list[Cell], args: argparse.Namespace) -> None:
     out, results = Path(args.out), Path(args.results)
+    for cell in cells:  # trained, but the grid stopped before recording it
+        if (
+            not (results / f"{cell.key()}.json").exists()
+            and (run_dir(out, cell) / "result.json").exists()
+        ):
+            record_cell(cell, run_dir(out, cell), results, args)
     todo = [c for c in cells if not (results / f"{c.key()}.json").exists()]
     print(f"{len(cells) - len(todo)} of {len(cells)} cells done; running {len(todo)}", flush=True)
     cores = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [0]

@@ -44,3 +44,8 @@ def test_grid_records_cells_and_resumes(tmp_path: Path, capsys: pytest.CaptureFi
     capsys.readouterr()
     locomotion.main(args)
     assert "2 of 2 cells done; running 0" in capsys.readouterr().out
+    # a grid stopped after a cell trained but before it was recorded records it, not retrains
+    cells[1].unlink()
+    locomotion.main(args)
+    assert "2 of 2 cells done; running 0" in capsys.readouterr().out
+    assert json.loads(cells[1].read_text())["final_score"] == wide["final_score"]
