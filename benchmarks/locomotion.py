@@ -36,7 +36,7 @@ from vaco.algos import ALGORITHMS
 from vaco.algos.base import config_fields
 from vaco.logs import read_metrics
 from vaco.parallel import SINGLE_THREAD_FLAGS
-from vaco.train import commit_id, machine_id
+from vaco.train import commit_id, machine_id, write_json
 
 DEFAULT_RESULTS = Path(__file__).resolve().parent / "results" / "locomotion"
 
@@ -181,9 +181,7 @@ def record_cell(cell: Cell, directory: Path, results: Path, args: argparse.Names
     }
     path = results / f"{cell.key()}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    write_json(path, report)
     return path
 
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import write_d4rl_file
 
-from tests.conftest import write_d4rl_file
 from vaco.data import load_dataset
 from vaco.data.checks import discounted_returns, row_tiers, sanity_report
 from vaco.diagnostics import ESS_PATIENCE, ESSWatch

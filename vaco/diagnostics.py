@@ -27,7 +27,7 @@ import numpy as np
 
 from vaco.data.checks import discounted_returns, row_tiers
 from vaco.data.dataset import Dataset
-from vaco.data.sampling import Batch, device_arrays
+from vaco.data.sampling import Batch
 
 CALIBRATION_ROWS = 2048
 ESS_THRESHOLD = 0.1
@@ -65,8 +65,16 @@ class Calibration:
         return rows
 
 
+def weight_shares(weights: np.ndarray, tiers: np.ndarray) -> dict[str, float]:
+    """Each tier's share of the total weight of ``weights`` (rows labelled by ``tiers``)."""
+    total = float(np.sum(weights))
+    return {str(t): float(weights[tiers == t].sum() / total) for t in sorted(set(tiers.tolist()))}
+
+
 class TierShares:
-    def __init__(self, algo: Any, processed: Dataset, raw: Dataset, batch_size: int) -> None:
+    def __init__(self, algo: Any, data: Batch, raw: Dataset, batch_size: int) -> None:
+        """``data``: the run's preprocessed transitions on the device; ``raw``: the dataset
+        they came from, whose metadata names the tiers."""
         tiers = row_tiers(raw)
         self.names = [] if tiers is None else sorted(set(tiers.tolist()))
         if tiers is None or len(self.names) < 2:
@@ -78,12 +86,7 @@ class TierShares:
         idx = np.concatenate([idx, rng.choice(len(tiers), total - len(idx))])
         idx = idx[rng.permutation(total)]
         self.labels = tiers[idx]
-        self.batches = Batch(
-            *(
-                jnp.asarray(x)[idx].reshape((-1, batch_size) + x.shape[1:])
-                for x in device_arrays(processed)
-            )
-        )
+        self.batches = Batch(*(x[idx].reshape((-1, batch_size) + x.shape[1:]) for x in data))
 
         def weights(state: Any) -> jax.Array:
             return jax.vmap(lambda b: algo.weights_for(state, b))(self.batches).reshape(-1)
@@ -96,10 +99,7 @@ class TierShares:
             return None
         w = np.asarray(self._weights(state), np.float64)
         return [
-            {
-                f"train/weight_share_{t}": float(ws[self.labels == t].sum() / ws.sum())
-                for t in self.names
-            }
+            {f"train/weight_share_{t}": v for t, v in weight_shares(ws, self.labels).items()}
             for ws in w
         ]
 

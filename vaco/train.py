@@ -221,7 +221,9 @@ def _eval_row(run: Run, returns: np.ndarray, i: int) -> dict[str, float]:
     return row
 
 
-def _write_json(path: Path, data: Any) -> None:
+def write_json(path: Path, data: Any) -> None:
+    """``data`` as JSON at ``path``, written to a temporary name first and renamed, so a
+    killed writer leaves the old file or the new one, never half of one."""
     tmp = path.with_name(f".{path.name}.tmp")
     try:
         tmp.write_text(json.dumps(data, indent=2, default=float) + "\n", encoding="utf-8")
@@ -279,7 +281,7 @@ def _write_run_files(out: Path, run: Run) -> None:
         os.replace(tmp, out / "config.yaml")
     except OSError as exc:
         raise io_error(out / "config.yaml", exc) from exc
-    _write_json(
+    write_json(
         out / "dataset.json",
         {
             "dataset": run.dataset.summary(),
@@ -342,7 +344,7 @@ def train_loop(run: Run, out: Path, resume: bool, progress_bar: bool) -> tuple[A
         else None
     )
     shares = (
-        TierShares(run.algo, processed, run.dataset, run.config.batch_size)
+        TierShares(run.algo, data, run.dataset, run.config.batch_size)
         if hasattr(run.algo, "weights_for")
         else None
     )
@@ -497,7 +499,7 @@ def finish(
             )
         except OSError as exc:
             raise io_error(out / f"policy_seed{seed}.npz", exc) from exc
-    _write_json(out / "result.json", result)
+    write_json(out / "result.json", result)
     from vaco.analysis.plots import plot_run
 
     plot_run(out)

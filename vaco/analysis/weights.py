@@ -19,6 +19,7 @@ import numpy as np
 from vaco.algos.vaco import VACO
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
+from vaco.diagnostics import weight_shares
 from vaco.errors import VacoError
 
 
@@ -95,14 +96,7 @@ def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str,
     ep_weight = np.bincount(ep, weights=per["weight"]) / dataset.episode_lengths
     returns = dataset.episode_returns
     tiers = row_tiers(dataset)
-    shares = (
-        {}
-        if tiers is None
-        else {
-            str(t): float(per["weight"][tiers == t].sum() / per["weight"].sum())
-            for t in sorted(set(tiers.tolist()))
-        }
-    )
+    shares = {} if tiers is None else weight_shares(per["weight"], tiers)
     return {
         "run": str(out),
         "seed": seed,

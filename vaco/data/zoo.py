@@ -129,6 +129,7 @@ def rebuild(
         )
 
     default = 1_000_000
+    part_sizes = None
     if tier == "random":
         arrays = collect(uniform_policy(low, high, seed), env_id, size or default, seed, n_envs)
     elif tier in ("medium", "expert"):
@@ -136,11 +137,10 @@ def rebuild(
     elif tier == "medium-expert":
         parts = [sampled("medium", size or default, 0), sampled("expert", size or default, 1)]
         arrays = {k: np.concatenate([p[k] for p in parts]) for k in TRANSITION_KEYS}
-        sizes = [len(p["rewards"]) for p in parts]
-        return make_dataset(arrays, tier_info(manifest, tier, seed, sizes))
+        part_sizes = [len(p["rewards"]) for p in parts]
     else:
         arrays = _rebuild_replay(manifest, folder, env_id, low, high, size, seed)
-    return make_dataset(arrays, tier_info(manifest, tier, seed))
+    return make_dataset(arrays, tier_info(manifest, tier, seed, part_sizes))
 
 
 def tier_info(
