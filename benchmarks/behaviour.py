@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from benchmarks.common import write_result
-from vaco.train import machine_id
+from vaco.provenance import machine_id
 
 ENV, WARMUP, SHORT, LONG = "Hopper-v5", 1000, 500, 3500
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from vaco.io import write_text
+
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
@@ -121,7 +123,7 @@ def main() -> None:
     ]
     lines += projectile_section() + meta_weight_section() + throughput_section()
     lines += behaviour_section()
-    (RESULTS / "RESULTS.md").write_text("\n".join(lines) + "\n")
+    write_text(RESULTS / "RESULTS.md", "\n".join(lines) + "\n")
     print(f"wrote {RESULTS / 'RESULTS.md'}")
 
 

@@ -23,6 +23,7 @@ from typing import Any
 from benchmarks.common import RESULTS, write_result
 from vaco.analysis.weights import plot_study, study_run
 from vaco.logs import read_metrics
+from vaco.provenance import stamp_figure
 
 
 def shares_over_training(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
@@ -50,7 +51,8 @@ def plot_shares(series: dict[str, list[tuple[int, float]]], title: str, path: Pa
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    stamp_figure(fig)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

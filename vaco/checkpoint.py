@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +17,7 @@ import jax
 import numpy as np
 
 from vaco.errors import VacoError
+from vaco.io import atomic_write
 
 PROGRESS_KEY = "__progress__"
 
@@ -32,17 +32,7 @@ def save_checkpoint(path: str | os.PathLike[str], tree: Any, progress: dict[str,
     leaves = jax.tree_util.tree_leaves(tree)
     arrays = {name: np.asarray(leaf) for name, leaf in zip(_leaf_names(tree), leaves, strict=True)}
     arrays[PROGRESS_KEY] = np.asarray(json.dumps(progress))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=path.parent)
-    os.close(fd)
-    try:
-        np.savez(tmp, **arrays)  # type: ignore[arg-type]
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise VacoError(
-            f"{path}: could not write checkpoint ({exc.strerror}); check free space and permissions"
-        ) from exc
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+    atomic_write(path, lambda tmp: np.savez(tmp, **arrays))  # type: ignore[arg-type]
 
 
 def load_checkpoint(path: str | os.PathLike[str], template: Any) -> tuple[Any, dict[str, Any]]:

@@ -1,8 +1,8 @@
 """Batched evaluation: many environments stepped together, one policy call per step for all
 of them (and for every seed at once).
 
-Environment seeds are deterministic and distinct from training seeds: episode ``k`` of
-training seed ``s`` resets with ``EVAL_SEED_BASE + 1000 * s + k``. The projectile toy is
+Environment seeds are deterministic and never shared: episode ``k`` of training seed ``s``
+resets with ``vaco.seeding.reset_seed(Stream.EVAL_RESET, s, k)``. The projectile toy is
 evaluated as the paper does, at evenly spaced heights.
 """
 
@@ -17,8 +17,7 @@ import numpy as np
 import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.envs import projectile
 from vaco.errors import VacoError
-
-EVAL_SEED_BASE = 1_000_003
+from vaco.seeding import Stream, reset_seed
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
@@ -71,7 +70,8 @@ def evaluate(
     for i, seed in enumerate(seeds):
         for k in range(episodes):
             obs, _ = envs[i][k].reset(
-                seed=EVAL_SEED_BASE + 1000 * seed + k, options=reset_options(env_id, k, episodes)
+                seed=reset_seed(Stream.EVAL_RESET, seed, k),
+                options=reset_options(env_id, k, episodes),
             )
             obs_list.append(np.asarray(obs, np.float32).reshape(-1))
     obs_dim = obs_list[0].shape[0]

@@ -12,11 +12,12 @@ the mean of the pre-tanh action, then its log-std. Calling the policy acts with 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from vaco.io import atomic_write
 
 
 def _dense_layers(policy_params: Any) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -50,14 +51,7 @@ def export_policy(
     if log_std_bounds is not None:
         arrays["gaussian"] = np.asarray(1)
         arrays["log_std_bounds"] = np.asarray(log_std_bounds, np.float32)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=path.parent)
-    os.close(fd)
-    try:
-        np.savez(tmp, **arrays)  # type: ignore[arg-type]
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-    return path
+    return atomic_write(path, lambda tmp: np.savez(tmp, **arrays))  # type: ignore[arg-type]
 
 
 class NumpyPolicy:

@@ -12,12 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from vaco.errors import VacoError
-
-
-def io_error(path: Path, exc: OSError) -> VacoError:
-    reason = exc.strerror or str(exc)
-    return VacoError(f"{path}: could not write ({reason}); free some disk space or fix permissions")
+from vaco.io import io_error
 
 
 class RunLogger:

@@ -7,7 +7,6 @@ and the outer Q-maximisation curve (paper, Appendix H) and the meta-weight sprea
 from __future__ import annotations
 
 import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 
@@ -16,7 +15,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from vaco.io import atomic_write  # noqa: E402
 from vaco.logs import read_metrics  # noqa: E402
+from vaco.provenance import stamp_figure  # noqa: E402
 
 PANELS = [
     ("eval/score", "normalised score"),
@@ -58,14 +59,9 @@ def plot_run(out: str | os.PathLike[str]) -> Path | None:
         ax.set_xlabel("update")
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "curves.png"
-    fd, tmp = tempfile.mkstemp(prefix=".curves.", suffix=".png", dir=out)
-    os.close(fd)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    stamp_figure(fig, seeds=len({row["seed"] for row in rows}))
     try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
+        return atomic_write(out / "curves.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
     finally:
         plt.close(fig)
-        Path(tmp).unlink(missing_ok=True)
-    return path

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +26,7 @@ from vaco.data.dataset import (
     validate_arrays,
 )
 from vaco.errors import VacoError
+from vaco.io import atomic_write
 
 REQUIRED_KEYS = ("observations", "actions", "rewards", "terminals")
 VACO_FORMAT_VERSION = 1
@@ -149,11 +149,8 @@ def write_hdf5(dataset: Dataset, path: str | os.PathLike[str]) -> Path:
     ``vaco_format``, ``env_id``, ``ref_min_score``, ``ref_max_score``, ``tier`` and a JSON
     ``metadata_json`` with everything else in ``dataset.info.extra``.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+
+    def write(tmp: Path) -> None:
         with h5py.File(tmp, "w") as f:
             for key in TRANSITION_KEYS:
                 f.create_dataset(
@@ -167,13 +164,5 @@ def write_hdf5(dataset: Dataset, path: str | os.PathLike[str]) -> Path:
                     f.attrs[key] = value
             extra = {k: v for k, v in info.extra.items() if k != "stem"}
             f.attrs["metadata_json"] = json.dumps(extra, sort_keys=True, default=str)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise VacoError(
-            f"{path}: could not write dataset ({exc.strerror}); check free space and permissions"
-        ) from exc
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+
+    return atomic_write(path, write)

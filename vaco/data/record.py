@@ -1,8 +1,8 @@
 """Record D4RL-layout datasets by rolling policies out in Gymnasium environments.
 
 Rollouts are batched: ``n_envs`` environments step together and the policy is called once per
-step for all of them. Episode ``k`` of a recording with seed ``s`` resets with seed
-``RECORD_SEED_BASE + 10_000 * s + k``, so the same call gives the same bytes.
+step for all of them. Episode ``k`` of a recording with seed ``s`` resets with
+``vaco.seeding.reset_seed(Stream.RECORD_RESET, s, k)``, so the same call gives the same bytes.
 
 A recording ends when ``size`` transitions are collected; each environment's unfinished
 episode is cut there and its last row flagged as a timeout (a truncation, not a terminal).
@@ -25,14 +25,12 @@ import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
 from vaco.errors import VacoError
 from vaco.evaluate import env_sizes, make_env
+from vaco.seeding import Stream, generator, reset_seed
 
-RECORD_SEED_BASE = 7_000_001
 Policy = Callable[[np.ndarray], np.ndarray]
 
 
-def uniform_policy(low: np.ndarray, high: np.ndarray, seed: int) -> Policy:
-    rng = np.random.default_rng(seed)
-
+def uniform_policy(low: np.ndarray, high: np.ndarray, rng: np.random.Generator) -> Policy:
     def act(obs: np.ndarray) -> np.ndarray:
         return rng.uniform(low, high, size=(len(obs), *low.shape)).astype(np.float32)
 
@@ -47,13 +45,11 @@ def collect(
         raise VacoError(f"dataset size must be positive, got {size}")
     n_envs = max(1, min(n_envs, size))
     envs = [make_env(env_id) for _ in range(n_envs)]
-    per_env: list[dict[str, list[Any]]] = [
-        {k: [] for k in ("obs", "act", "rew", "next", "term", "tout")} for _ in envs
-    ]
+    per_env: list[dict[str, list[Any]]] = [{k: [] for k in TRANSITION_KEYS} for _ in envs]
     episode = 0
     obs = []
     for env in envs:
-        o, _ = env.reset(seed=RECORD_SEED_BASE + 10_000 * seed + episode)
+        o, _ = env.reset(seed=reset_seed(Stream.RECORD_RESET, seed, episode))
         episode += 1
         obs.append(np.asarray(o, np.float32).reshape(-1))
     collected = 0
@@ -65,15 +61,15 @@ def collect(
             o2, r, term, trunc, _ = env.step(actions[i])
             o2 = np.asarray(o2, np.float32).reshape(-1)
             buf = per_env[i]
-            buf["obs"].append(obs[i])
-            buf["act"].append(np.asarray(actions[i], np.float32).reshape(-1))
-            buf["rew"].append(float(r))
-            buf["next"].append(o2)
-            buf["term"].append(bool(term))
-            buf["tout"].append(bool(trunc) and not term)
+            buf["observations"].append(obs[i])
+            buf["actions"].append(np.asarray(actions[i], np.float32).reshape(-1))
+            buf["rewards"].append(float(r))
+            buf["next_observations"].append(o2)
+            buf["terminals"].append(bool(term))
+            buf["timeouts"].append(bool(trunc) and not term)
             collected += 1
             if term or trunc:
-                o2, _ = env.reset(seed=RECORD_SEED_BASE + 10_000 * seed + episode)
+                o2, _ = env.reset(seed=reset_seed(Stream.RECORD_RESET, seed, episode))
                 episode += 1
                 o2 = np.asarray(o2, np.float32).reshape(-1)
             obs[i] = o2
@@ -81,18 +77,12 @@ def collect(
         env.close()
     parts: dict[str, list[np.ndarray]] = {k: [] for k in TRANSITION_KEYS}
     for buf in per_env:
-        if not buf["obs"]:
+        if not buf["observations"]:
             continue
-        timeouts = np.asarray(buf["tout"], dtype=bool)
-        terminals = np.asarray(buf["term"], dtype=bool)
-        if not (terminals[-1] or timeouts[-1]):
-            timeouts[-1] = True  # the data budget cut this episode
-        parts["observations"].append(np.stack(buf["obs"]))
-        parts["actions"].append(np.stack(buf["act"]))
-        parts["rewards"].append(np.asarray(buf["rew"], np.float32))
-        parts["next_observations"].append(np.stack(buf["next"]))
-        parts["terminals"].append(terminals.astype(np.float32))
-        parts["timeouts"].append(timeouts.astype(np.float32))
+        if not (buf["terminals"][-1] or buf["timeouts"][-1]):
+            buf["timeouts"][-1] = True  # the data budget cut this episode
+        for k in TRANSITION_KEYS:
+            parts[k].append(np.asarray(buf[k], np.float32))
     return {k: np.concatenate(v).astype(np.float32) for k, v in parts.items()}
 
 
@@ -158,7 +148,7 @@ def record_tier(
 
     obs_dim, act_dim, low, high = env_sizes(env_id)
     if tier == "random":
-        policy = uniform_policy(low, high, seed)
+        policy = uniform_policy(low, high, generator(Stream.ACTION_NOISE, seed))
         how = "uniform random actions"
     elif policy_path is not None:
         from vaco.export import NumpyPolicy
@@ -176,7 +166,12 @@ def record_tier(
         )
     arrays = collect(policy, env_id, size, seed, n_envs)
     ref_min = (
-        average_return(uniform_policy(low, high, seed + 1), env_id, reference_episodes, seed)
+        average_return(
+            uniform_policy(low, high, generator(Stream.REFERENCE, seed)),
+            env_id,
+            reference_episodes,
+            seed,
+        )
         if reference_episodes
         else None
     )

@@ -41,6 +41,7 @@ from vaco.data.record import Policy, collect, make_dataset, recorded_info, unifo
 from vaco.errors import VacoError
 from vaco.evaluate import env_sizes, evaluate
 from vaco.export import NumpyPolicy
+from vaco.seeding import Stream, generator
 
 ZOO_DIR = Path(__file__).resolve().parent.parent / "zoo"
 ZOO_TIERS = ("random", "medium", "medium-replay", "expert", "medium-expert")
@@ -93,14 +94,17 @@ def load_entry(env_id: str, zoo_dir: Path = ZOO_DIR) -> dict[str, Any]:
     return manifest
 
 
-def sampling_policy(policy: NumpyPolicy, seed: int) -> Policy:
-    """The Gaussian snapshot acting stochastically, with its own seeded noise stream."""
-    rng = np.random.default_rng(seed)
+def sampling_policy(policy: NumpyPolicy, rng: np.random.Generator) -> Policy:
+    """The Gaussian snapshot acting stochastically, drawing its noise from ``rng``."""
     return lambda obs: policy.sample(obs, rng)
 
 
 def average_sampled_return(policy: NumpyPolicy, env_id: str, episodes: int, seed: int) -> float:
-    return float(evaluate(sampling_policy(policy, seed), env_id, [seed], episodes).mean())
+    return float(
+        evaluate(
+            sampling_policy(policy, generator(Stream.REFERENCE, seed)), env_id, [seed], episodes
+        ).mean()
+    )
 
 
 def rebuild(
@@ -125,13 +129,23 @@ def rebuild(
 
     def sampled(name: str, n: int, stream: int) -> dict[str, np.ndarray]:
         return collect(
-            sampling_policy(snapshot(name), seed * 100 + stream), env_id, n, seed, n_envs
+            sampling_policy(snapshot(name), generator(Stream.ACTION_NOISE, seed, stream)),
+            env_id,
+            n,
+            seed,
+            n_envs,
         )
 
     default = 1_000_000
     part_sizes = None
     if tier == "random":
-        arrays = collect(uniform_policy(low, high, seed), env_id, size or default, seed, n_envs)
+        arrays = collect(
+            uniform_policy(low, high, generator(Stream.ACTION_NOISE, seed)),
+            env_id,
+            size or default,
+            seed,
+            n_envs,
+        )
     elif tier in ("medium", "expert"):
         arrays = sampled(tier, size or default, 0 if tier == "medium" else 1)
     elif tier == "medium-expert":
@@ -195,9 +209,11 @@ def _rebuild_replay(
     scale = (size or total) / total
     ends = np.cumsum([max(1, round(s["steps"] * scale)) for s in stretches])
     policies = [
-        uniform_policy(low, high, seed * 100 + 50)
+        uniform_policy(low, high, generator(Stream.ACTION_NOISE, seed, 50))
         if s["policy"] == "uniform"
-        else sampling_policy(NumpyPolicy.load(folder / s["policy"]), seed * 100 + 50 + i)
+        else sampling_policy(
+            NumpyPolicy.load(folder / s["policy"]), generator(Stream.ACTION_NOISE, seed, 51 + i)
+        )
         for i, s in enumerate(stretches)
     ]
     calls = [0]
@@ -254,7 +270,10 @@ def build_entry(
     _, _, low, high = env_sizes(env_id)
     files = {step: workdir / "snapshots" / f"step{step}.npz" for step, _ in snaps}
     random_return = average_return(
-        uniform_policy(low, high, seed), env_id, reference_episodes, seed
+        uniform_policy(low, high, generator(Stream.REFERENCE, seed)),
+        env_id,
+        reference_episodes,
+        seed,
     )
     expert_step, expert_eval = snaps[-1]
     third = random_return + (expert_eval - random_return) / 3.0

@@ -1,0 +1,50 @@
+"""Atomic file writes: every file vaco writes appears whole or not at all.
+
+`atomic_write` writes to a temporary name in the target's folder and renames it over the
+target, so a killed writer leaves the old file or the new one, never half of one; a failed
+write leaves nothing behind and raises a one-line `VacoError`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from vaco.errors import VacoError
+
+
+def io_error(path: Path, exc: OSError) -> VacoError:
+    reason = exc.strerror or str(exc)
+    return VacoError(f"{path}: could not write ({reason}); free some disk space or fix permissions")
+
+
+def atomic_write(path: str | os.PathLike[str], write: Callable[[Path], object]) -> Path:
+    """Call ``write(tmp)`` to fill a temporary file, then rename it to ``path``."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise io_error(path, exc) from exc
+    tmp = Path(name)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise io_error(path, exc) from exc
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def write_text(path: str | os.PathLike[str], text: str) -> Path:
+    return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> Path:
+    return write_text(path, json.dumps(data, indent=2, default=float) + "\n")
