@@ -6,10 +6,9 @@ Q input ablated and one field overridden.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any, NamedTuple
 
-from vaco.algos.base import CommonConfig, Phase, config_fields
+from vaco.algos.base import Algorithm, CommonConfig, Phase, config_fields
 from vaco.algos.bc import BC, BCConfig
 from vaco.algos.iql import IQL, IQLConfig
 from vaco.algos.td3 import TD3, TD3BC, TD3BCConfig, TD3Config
@@ -49,22 +48,21 @@ ALGORITHMS: dict[str, Spec] = {
 }
 
 
-def _parse_value(name: str, type_name: str, raw: Any) -> Any:
-    if not isinstance(raw, str):
+def _parse_value(name: str, hint: Any, raw: Any) -> Any:
+    """A ``--set`` or YAML value as the field's type (strings from the command line)."""
+    if hint is float and isinstance(raw, int) and not isinstance(raw, bool):
+        return float(raw)
+    if not isinstance(raw, str) or hint not in (bool, int, float):
         return raw
     try:
-        if type_name == "bool":
+        if hint is bool:
             low = raw.lower()
             if low not in ("true", "false", "1", "0", "yes", "no"):
                 raise ValueError(raw)
             return low in ("true", "1", "yes")
-        if type_name == "int":
-            return int(raw)
-        if type_name == "float":
-            return float(raw)
+        return hint(raw)
     except ValueError as exc:
-        raise VacoError(f"option {name}={raw!r} is not a valid {type_name}") from exc
-    return raw
+        raise VacoError(f"option {name}={raw!r} is not a valid {hint.__name__}") from exc
 
 
 def make_config(name: str, overrides: dict[str, Any] | None = None) -> CommonConfig:
@@ -86,13 +84,10 @@ def make_config(name: str, overrides: dict[str, Any] | None = None) -> CommonCon
 
 def make_algorithm(
     name: str, obs_dim: int, act_dim: int, overrides: dict[str, Any] | None = None
-) -> Any:
+) -> Algorithm[Any]:
     config = make_config(name, overrides)
-    return ALGORITHMS[name].cls(config, obs_dim, act_dim)
+    algo: Algorithm[Any] = ALGORITHMS[name].cls(config, obs_dim, act_dim)
+    return algo
 
 
-def config_dict(config: CommonConfig) -> dict[str, Any]:
-    return dataclasses.asdict(config)
-
-
-__all__ = ["ALGORITHMS", "Phase", "config_dict", "make_algorithm", "make_config"]
+__all__ = ["ALGORITHMS", "Algorithm", "Phase", "make_algorithm", "make_config"]

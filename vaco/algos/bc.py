@@ -8,6 +8,7 @@ BC-style policy extraction in vaco.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -15,8 +16,8 @@ import jax.numpy as jnp
 from vaco.algos.base import (
     CommonConfig,
     Metrics,
+    Net,
     Phase,
-    State,
     apply_grads,
     init_net,
     make_optimizer,
@@ -41,35 +42,37 @@ def weighted_bc_loss(pred: jax.Array, actions: jax.Array, weights: jax.Array) ->
 
 
 class PolicyPart:
-    """A deterministic tanh policy with its optimiser; owns ``policy`` in the state."""
+    """A deterministic tanh policy with its optimiser, on the policy's `Net`."""
 
     def __init__(self, cfg: CommonConfig, act_dim: int, lr: float | None = None) -> None:
         self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim)
         self.opt = make_optimizer(cfg.lr if lr is None else lr, cfg.adam_eps, cfg.weight_decay)
 
-    def init(self, key: jax.Array, obs_dim: int) -> State:
-        return {"policy": init_net(self.opt, self.net.init(key, jnp.zeros((1, obs_dim))))}
+    def init(self, key: jax.Array, obs_dim: int) -> Net:
+        return init_net(self.opt, self.net.init(key, jnp.zeros((1, obs_dim))))
 
-    def step_with_grads(self, state: State, grads: object) -> State:
+    def step_with_grads(self, policy: Net, grads: object) -> Net:
         """One Adam step from an already computed policy gradient."""
-        return {**state, "policy": apply_grads(self.opt, state["policy"], grads)}
+        return apply_grads(self.opt, policy, grads)
 
-    def weighted_step(
-        self, state: State, batch: Batch, weights: jax.Array
-    ) -> tuple[State, Metrics]:
+    def weighted_step(self, policy: Net, batch: Batch, weights: jax.Array) -> tuple[Net, Metrics]:
         """One Adam step on Eq. 5 with fixed weights (Eq. 7)."""
 
         def loss(params: object) -> jax.Array:
             pred = self.net.apply(params, batch.observations)
             return weighted_bc_loss(pred, batch.actions, weights)
 
-        value, grads = jax.value_and_grad(loss)(state["policy"].params)
-        return self.step_with_grads(state, grads), {"weighted_bc_loss": value}
+        value, grads = jax.value_and_grad(loss)(policy.params)
+        return self.step_with_grads(policy, grads), {"weighted_bc_loss": value}
 
 
 @dataclass(frozen=True)
 class BCConfig(CommonConfig):
     """Behaviour cloning, Eq. 4: ``min_phi mean ||pi_phi(s) - a||^2``."""
+
+
+class BCState(NamedTuple):
+    policy: Net
 
 
 class BC:
@@ -79,17 +82,17 @@ class BC:
         self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
         self.policy = PolicyPart(config, act_dim)
 
-    def init(self, key: jax.Array) -> State:
-        return self.policy.init(key, self.obs_dim)
+    def init(self, key: jax.Array) -> BCState:
+        return BCState(self.policy.init(key, self.obs_dim))
 
-    def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+    def update(self, state: BCState, batch: Batch, key: jax.Array) -> tuple[BCState, Metrics]:
         del key
         ones = jnp.ones(batch.rewards.shape)
-        state, metrics = self.policy.weighted_step(state, batch, ones)
-        return state, {"bc_loss": metrics["weighted_bc_loss"]}
+        policy, metrics = self.policy.weighted_step(state.policy, batch, ones)
+        return BCState(policy), {"bc_loss": metrics["weighted_bc_loss"]}
 
-    def phases(self, steps: int) -> list[Phase]:
-        return [Phase("policy", steps, self.update)]
+    def phases(self, steps: int) -> list[Phase[BCState]]:
+        return [Phase("train", steps, self.update)]
 
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.policy.net.apply(state["policy"].params, obs)
+    def act(self, state: BCState, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state.policy.params, obs)

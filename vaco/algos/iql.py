@@ -7,13 +7,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import CommonConfig, Metrics, Phase, State, doc
+from vaco.algos.base import CommonConfig, Metrics, Net, Phase, doc
 from vaco.algos.bc import PolicyPart
-from vaco.algos.value import IQLValue
+from vaco.algos.value import IQLValue, ValueState
 from vaco.data.sampling import Batch
 
 
@@ -50,10 +51,15 @@ def make_value(cfg: ValueConfig) -> IQLValue:
     )
 
 
+class IQLState(NamedTuple):
+    critic: ValueState
+    policy: Net
+
+
 class ValueAndPolicy:
     """The parts of every algorithm built on IQL's critic: `IQLValue` and a BC-style policy.
 
-    Owns ``critic``, ``critic_target``, ``value`` and ``policy`` in the state.
+    Its states have a ``critic`` (`ValueState`) and a ``policy`` (`Net`).
     """
 
     def __init__(self, config: ValueConfig, obs_dim: int, act_dim: int) -> None:
@@ -61,19 +67,18 @@ class ValueAndPolicy:
         self.value = make_value(config)
         self.policy = PolicyPart(config, act_dim)
 
-    def init(self, key: jax.Array) -> State:
+    def init_iql_state(self, key: jax.Array) -> IQLState:
         kv, kp = jax.random.split(key)
-        return {
-            **self.value.init(kv, self.obs_dim, self.act_dim),
-            **self.policy.init(kp, self.obs_dim),
-        }
+        return IQLState(
+            self.value.init(kv, self.obs_dim, self.act_dim), self.policy.init(kp, self.obs_dim)
+        )
 
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.policy.net.apply(state["policy"].params, obs)
+    def act(self, state: Any, obs: jax.Array) -> jax.Array:
+        return self.policy.net.apply(state.policy.params, obs)
 
-    def q_values(self, state: State, obs: jax.Array, act: jax.Array) -> jax.Array:
+    def q_values(self, state: Any, obs: jax.Array, act: jax.Array) -> jax.Array:
         """min(Q1, Q2) of the online critic (for diagnostics)."""
-        return self.value.min_q(state["critic"].params, obs, act)
+        return self.value.min_q(state.critic.q.params, obs, act)
 
 
 class IQL(ValueAndPolicy):
@@ -83,12 +88,16 @@ class IQL(ValueAndPolicy):
         super().__init__(config, obs_dim, act_dim)
         self.config = config
 
-    def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
-        del key
-        state, value_metrics, advantage = self.value.update_with_advantage(state, batch)
-        weights = awr_weights(advantage, self.config.beta, self.config.max_weight)
-        state, policy_metrics = self.policy.weighted_step(state, batch, weights)
-        return state, {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
+    def init(self, key: jax.Array) -> IQLState:
+        return self.init_iql_state(key)
 
-    def phases(self, steps: int) -> list[Phase]:
-        return [Phase("joint", steps, self.update)]
+    def update(self, state: IQLState, batch: Batch, key: jax.Array) -> tuple[IQLState, Metrics]:
+        del key
+        critic, value_metrics, advantage = self.value.update_with_advantage(state.critic, batch)
+        weights = awr_weights(advantage, self.config.beta, self.config.max_weight)
+        policy, policy_metrics = self.policy.weighted_step(state.policy, batch, weights)
+        metrics = {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
+        return IQLState(critic, policy), metrics
+
+    def phases(self, steps: int) -> list[Phase[IQLState]]:
+        return [Phase("train", steps, self.update)]

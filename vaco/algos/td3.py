@@ -9,7 +9,7 @@ steps: TD3 minimises ``-mean Q1(s, pi(s))``; TD3+BC minimises
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -17,8 +17,8 @@ import jax.numpy as jnp
 from vaco.algos.base import (
     CommonConfig,
     Metrics,
+    Net,
     Phase,
-    State,
     apply_grads,
     copy_params,
     doc,
@@ -27,6 +27,7 @@ from vaco.algos.base import (
     polyak,
 )
 from vaco.algos.value import td_target, twin_q_loss
+from vaco.data.preprocess import RewardMode
 from vaco.data.sampling import Batch
 from vaco.nets import Policy, TwinQ, hidden_sizes
 
@@ -48,7 +49,7 @@ class TD3Config(CommonConfig):
     policy_noise: float = doc("std of target policy smoothing noise", 0.2)
     noise_clip: float = doc("clip of target policy smoothing noise", 0.5)
     policy_delay: int = doc("critic updates per actor update", 2)
-    reward_mode: str = doc("reward convention (TD3+BC uses raw rewards)", "none")
+    reward_mode: RewardMode = doc("reward convention (TD3+BC uses raw rewards)", "none")
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,15 @@ class TD3BCConfig(TD3Config):
 
     alpha: float = doc("balance of the Q term against BC", 2.5)
     normalize_states: bool = doc("standardise states with dataset mean/std", True)
+
+
+class TD3State(NamedTuple):
+    policy: Net
+    policy_target: Any
+    critic: Net
+    critic_target: Any
+    step: jax.Array
+    """Updates so far (the actor steps every ``policy_delay``-th)."""
 
 
 class TD3:
@@ -68,24 +78,24 @@ class TD3:
         self.actor, self.critic = Policy(sizes, act_dim), TwinQ(sizes)
         self.opt = make_optimizer(config.lr, config.adam_eps, config.weight_decay)
 
-    def init(self, key: jax.Array) -> State:
+    def init(self, key: jax.Array) -> TD3State:
         ka, kc = jax.random.split(key)
         obs, act = jnp.zeros((1, self.obs_dim)), jnp.zeros((1, self.act_dim))
         actor_params = self.actor.init(ka, obs)
         critic_params = self.critic.init(kc, obs, act)
-        return {
-            "policy": init_net(self.opt, actor_params),
-            "policy_target": copy_params(actor_params),
-            "critic": init_net(self.opt, critic_params),
-            "critic_target": copy_params(critic_params),
-            "step": jnp.zeros((), jnp.int32),
-        }
+        return TD3State(
+            policy=init_net(self.opt, actor_params),
+            policy_target=copy_params(actor_params),
+            critic=init_net(self.opt, critic_params),
+            critic_target=copy_params(critic_params),
+            step=jnp.zeros((), jnp.int32),
+        )
 
     def actor_loss(self, q: jax.Array, pred: jax.Array, batch: Batch) -> jax.Array:
         del pred, batch
         return td3_actor_loss(q)
 
-    def update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+    def update(self, state: TD3State, batch: Batch, key: jax.Array) -> tuple[TD3State, Metrics]:
         cfg = self.config
         noise = jnp.clip(
             cfg.policy_noise * jax.random.normal(key, batch.actions.shape),
@@ -93,53 +103,53 @@ class TD3:
             cfg.noise_clip,
         )
         next_a = jnp.clip(
-            self.actor.apply(state["policy_target"], batch.next_observations) + noise, -1, 1
+            self.actor.apply(state.policy_target, batch.next_observations) + noise, -1, 1
         )
-        tq1, tq2 = self.critic.apply(state["critic_target"], batch.next_observations, next_a)
+        tq1, tq2 = self.critic.apply(state.critic_target, batch.next_observations, next_a)
         target = jax.lax.stop_gradient(td_target(batch, jnp.minimum(tq1, tq2), cfg.discount))
 
         def critic_loss(params: object) -> jax.Array:
             q1, q2 = self.critic.apply(params, batch.observations, batch.actions)
             return twin_q_loss(q1, q2, target)
 
-        cl, cg = jax.value_and_grad(critic_loss)(state["critic"].params)
-        critic = apply_grads(self.opt, state["critic"], cg)
+        cl, cg = jax.value_and_grad(critic_loss)(state.critic.params)
+        critic = apply_grads(self.opt, state.critic, cg)
 
         def actor_loss(params: object) -> tuple[jax.Array, jax.Array]:
             pred = self.actor.apply(params, batch.observations)
             q, _ = self.critic.apply(critic.params, batch.observations, pred)
             return self.actor_loss(q, pred, batch), q
 
-        (al, q), ag = jax.value_and_grad(actor_loss, has_aux=True)(state["policy"].params)
-        stepped = apply_grads(self.opt, state["policy"], ag)
-        do_actor = (state["step"] % cfg.policy_delay) == 0
+        (al, q), ag = jax.value_and_grad(actor_loss, has_aux=True)(state.policy.params)
+        stepped = apply_grads(self.opt, state.policy, ag)
+        do_actor = (state.step % cfg.policy_delay) == 0
 
         def pick(new: Any, old: Any) -> Any:
             return jax.tree_util.tree_map(lambda n, o: jnp.where(do_actor, n, o), new, old)
 
-        policy = pick(stepped, state["policy"])
-        new = {
-            "policy": policy,
-            "policy_target": pick(
-                polyak(state["policy_target"], policy.params, cfg.tau), state["policy_target"]
+        policy = pick(stepped, state.policy)
+        new = TD3State(
+            policy=policy,
+            policy_target=pick(
+                polyak(state.policy_target, policy.params, cfg.tau), state.policy_target
             ),
-            "critic": critic,
-            "critic_target": pick(
-                polyak(state["critic_target"], critic.params, cfg.tau), state["critic_target"]
+            critic=critic,
+            critic_target=pick(
+                polyak(state.critic_target, critic.params, cfg.tau), state.critic_target
             ),
-            "step": state["step"] + 1,
-        }
+            step=state.step + 1,
+        )
         return new, {"critic_loss": cl, "actor_loss": al, "q_policy": jnp.mean(q)}
 
-    def phases(self, steps: int) -> list[Phase]:
-        return [Phase("joint", steps, self.update)]
+    def phases(self, steps: int) -> list[Phase[TD3State]]:
+        return [Phase("train", steps, self.update)]
 
-    def act(self, state: State, obs: jax.Array) -> jax.Array:
-        return self.actor.apply(state["policy"].params, obs)
+    def act(self, state: TD3State, obs: jax.Array) -> jax.Array:
+        return self.actor.apply(state.policy.params, obs)
 
-    def q_values(self, state: State, obs: jax.Array, act: jax.Array) -> jax.Array:
+    def q_values(self, state: TD3State, obs: jax.Array, act: jax.Array) -> jax.Array:
         """min(Q1, Q2) of the online critic (for diagnostics)."""
-        q1, q2 = self.critic.apply(state["critic"].params, obs, act)
+        q1, q2 = self.critic.apply(state.critic.params, obs, act)
         return jnp.minimum(q1, q2)
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -31,8 +31,8 @@ import optax
 
 from vaco.algos.base import (
     Metrics,
+    Net,
     Phase,
-    State,
     apply_grads,
     doc,
     init_net,
@@ -41,13 +41,10 @@ from vaco.algos.base import (
 )
 from vaco.algos.bc import per_sample_bc_losses, weighted_bc_loss
 from vaco.algos.iql import ValueAndPolicy, ValueConfig
+from vaco.algos.value import ValueState
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, hidden_sizes
-
-NOISE_SCHEDULES = ("linear", "cosine", "constant")
-META_OUTPUTS = ("softplus", "bounded")
-META_Q_INPUTS = ("standardized", "scaled", "raw")
 
 
 @dataclass(frozen=True)
@@ -73,7 +70,9 @@ class VACOConfig(ValueConfig):
         "std (the paper's 1 -> 0; its units are open)",
         1.0,
     )
-    noise_schedule: str = doc("how sigma falls to 0: linear (paper), cosine or constant", "linear")
+    noise_schedule: Literal["linear", "cosine", "constant"] = doc(
+        "how sigma falls to 0: linear (paper), cosine or constant", "linear"
+    )
     outer_q_normalize: bool = doc(
         "divide J_pi by mean|Q| of the batch (no gradient), as TD3+BC's lambda does, so the "
         "hypergradient's scale does not depend on the reward units",
@@ -84,7 +83,7 @@ class VACOConfig(ValueConfig):
         "all-zero solution (Section 4.3) cannot occur",
         True,
     )
-    meta_output: str = doc(
+    meta_output: Literal["bounded", "softplus"] = doc(
         "the meta network's output (open in the paper): bounded keeps any two weights within "
         "a factor weight_ratio of each other, an effective-sample-size floor by construction; "
         "softplus is unbounded, and on hopper-medium-expert it collapsed onto 3% of the batch "
@@ -92,7 +91,7 @@ class VACOConfig(ValueConfig):
         "bounded",
     )
     weight_ratio: float = doc("largest ratio between two weights when meta_output=bounded", 20.0)
-    meta_q_input: str = doc(
+    meta_q_input: Literal["standardized", "scaled", "raw"] = doc(
         "how Q enters the meta network: standardized over the batch ((Q - mean) / std), "
         "scaled (Q / mean|Q|, which keeps its sign) or raw (the critic's units, as Eq. 5 "
         "writes it; with large Q it dominates the other inputs)",
@@ -101,7 +100,7 @@ class VACOConfig(ValueConfig):
     meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
     meta_use_action: bool = doc("feed the action to the meta network", True)
     meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
-    hypergradient: str = doc(
+    hypergradient: Literal["autodiff", "closed-form"] = doc(
         "autodiff (through the unrolled inner step) or closed-form (one JVP and one VJP). Both "
         "agree to float32 precision; the closed form needs 10% fewer FLOPs but ran 5-15% slower "
         "on our 2-core CPU (benchmarks/throughput.py), so autodiff is the default",
@@ -117,7 +116,9 @@ class VACOConfig(ValueConfig):
         "same policy (more meta steps per policy step)",
         1,
     )
-    schedule: str = doc("two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase")
+    schedule: Literal["two-phase", "joint"] = doc(
+        "two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase"
+    )
     value_steps: int = doc("value-phase steps K1 of Algorithm 1; 0 means as many as K2", 0)
 
 
@@ -260,28 +261,19 @@ def hypergradient_closed_form(
 HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
 
 
+class VACOState(NamedTuple):
+    critic: ValueState
+    policy: Net
+    meta: Net
+    """The meta-scoring network ``w_alpha``."""
+    bilevel_step: jax.Array
+    """Bi-level steps so far (they set the noise schedule and the meta cadence)."""
+
+
 class VACO(ValueAndPolicy):
     name = "vaco"
 
     def __init__(self, config: VACOConfig, obs_dim: int, act_dim: int) -> None:
-        if config.hypergradient not in HYPERGRADIENTS:
-            raise VacoError(
-                f"unknown hypergradient '{config.hypergradient}'; use closed-form or autodiff"
-            )
-        if config.schedule not in ("two-phase", "joint"):
-            raise VacoError(f"unknown schedule '{config.schedule}'; use two-phase or joint")
-        if config.noise_schedule not in NOISE_SCHEDULES:
-            raise VacoError(
-                f"unknown noise_schedule '{config.noise_schedule}'; use {', '.join(NOISE_SCHEDULES)}"
-            )
-        if config.meta_output not in META_OUTPUTS:
-            raise VacoError(
-                f"unknown meta_output '{config.meta_output}'; use {', '.join(META_OUTPUTS)}"
-            )
-        if config.meta_q_input not in META_Q_INPUTS:
-            raise VacoError(
-                f"unknown meta_q_input '{config.meta_q_input}'; use {', '.join(META_Q_INPUTS)}"
-            )
         if config.meta_every < 1 or config.meta_steps < 1:
             raise VacoError("meta_every and meta_steps must be at least 1")
         if config.weight_ratio <= 1.0:
@@ -300,15 +292,15 @@ class VACO(ValueAndPolicy):
             + int(config.meta_use_q)
         )
 
-    def init(self, key: jax.Array) -> State:
+    def init(self, key: jax.Array) -> VACOState:
         kv, kp, km = jax.random.split(key, 3)
         meta_params = self.meta.init(km, jnp.zeros((1, self.meta_in_dim)))
-        return {
-            **self.value.init(kv, self.obs_dim, self.act_dim),
-            **self.policy.init(kp, self.obs_dim),
-            "meta": init_net(self.meta_opt, meta_params),
-            "bilevel_step": jnp.zeros((), jnp.int32),
-        }
+        return VACOState(
+            critic=self.value.init(kv, self.obs_dim, self.act_dim),
+            policy=self.policy.init(kp, self.obs_dim),
+            meta=init_net(self.meta_opt, meta_params),
+            bilevel_step=jnp.zeros((), jnp.int32),
+        )
 
     def weight_fn(self, x: jax.Array) -> WeightFn:
         def weights(meta_params: Any) -> jax.Array:
@@ -321,14 +313,14 @@ class VACO(ValueAndPolicy):
         return lambda obs, act: self.value.min_q(critic_params, obs, act)
 
     def bilevel_update(
-        self, state: State, batch: Batch, key: jax.Array, total: int
-    ) -> tuple[State, Metrics]:
+        self, state: VACOState, batch: Batch, key: jax.Array, total: int
+    ) -> tuple[VACOState, Metrics]:
         cfg = self.config
-        critic_params = jax.lax.stop_gradient(state["critic"].params)
+        critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
         weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg))
-        sigma = noise_sigma(state["bilevel_step"] / max(total, 1), cfg)
+        sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
             key, batch.observations.shape
@@ -336,27 +328,27 @@ class VACO(ValueAndPolicy):
         q_scale = jnp.mean(jnp.abs(q_data)) + 1e-6 if cfg.outer_q_normalize else jnp.asarray(1.0)
         q_scale = jax.lax.stop_gradient(q_scale)
 
-        meta_params = state["meta"].params
+        meta_params = state.meta.params
         problem = OuterProblem(
             weight_fn, self.policy.net.apply, q_fn, batch, noisy_obs, q_scale, cfg.virtual_lr
         )
         outer, grad_alpha, inner = HYPERGRADIENTS[cfg.hypergradient](
-            problem, meta_params, state["policy"].params
+            problem, meta_params, state.policy.params
         )
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
         # phi_{t-1}. Outer loop (Eq. 9): the hypergradient was taken at the same phi_{t-1}, the
         # starting point Eq. 8 differentiates from.
-        policy_params = state["policy"].params
-        state = self.policy.step_with_grads(state, inner.grads)
-        meta = apply_grads(self.meta_opt, state["meta"], grad_alpha)
+        policy_params = state.policy.params
+        policy = self.policy.step_with_grads(state.policy, inner.grads)
+        meta = apply_grads(self.meta_opt, state.meta, grad_alpha)
         for _ in range(cfg.meta_steps - 1):
             _, grad_more, _ = HYPERGRADIENTS[cfg.hypergradient](problem, meta.params, policy_params)
             meta = apply_grads(self.meta_opt, meta, grad_more)
         if cfg.meta_every > 1:
-            due = state["bilevel_step"] % cfg.meta_every == 0
+            due = state.bilevel_step % cfg.meta_every == 0
             meta = jax.tree_util.tree_map(
-                lambda new, old: jnp.where(due, new, old), meta, state["meta"]
+                lambda new, old: jnp.where(due, new, old), meta, state.meta
             )
         rms = tree_rms(grad_alpha)
         metrics = {
@@ -373,29 +365,36 @@ class VACO(ValueAndPolicy):
             "hypergrad_rms_over_eps": rms / cfg.meta_adam_eps,
             "sigma": sigma,
         }
-        return {**state, "meta": meta, "bilevel_step": state["bilevel_step"] + 1}, metrics
+        new = VACOState(state.critic, policy, meta, state.bilevel_step + 1)
+        return new, metrics
 
-    def value_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+    def value_update(
+        self, state: VACOState, batch: Batch, key: jax.Array
+    ) -> tuple[VACOState, Metrics]:
         del key
-        return self.value.update(state, batch)
+        critic, metrics = self.value.update(state.critic, batch)
+        return state._replace(critic=critic), metrics
 
-    def phases(self, steps: int) -> list[Phase]:
+    def phases(self, steps: int) -> list[Phase[VACOState]]:
         if self.config.schedule == "joint":
 
-            def joint(state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
-                state, value_metrics = self.value.update(state, batch)
+            def joint(state: VACOState, batch: Batch, key: jax.Array) -> tuple[VACOState, Metrics]:
+                state, value_metrics = self.value_update(state, batch, key)
                 state, bilevel_metrics = self.bilevel_update(state, batch, key, steps)
                 return state, {**value_metrics, **bilevel_metrics}
 
             return [Phase("joint", steps, joint)]
 
-        def bilevel(state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+        def bilevel(state: VACOState, batch: Batch, key: jax.Array) -> tuple[VACOState, Metrics]:
             return self.bilevel_update(state, batch, key, steps)
 
         k1 = self.config.value_steps or steps
-        return [Phase("value", k1, self.value_update), Phase("bilevel", steps, bilevel)]
+        return [
+            Phase("value", k1, self.value_update, evaluates=False),
+            Phase("bilevel", steps, bilevel),
+        ]
 
-    def weights_for(self, state: State, batch: Batch) -> jax.Array:
+    def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
-        q = self.value.min_q(state["critic"].params, batch.observations, batch.actions)
-        return self.weight_fn(meta_inputs(batch, q, self.config))(state["meta"].params)
+        q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
+        return self.weight_fn(meta_inputs(batch, q, self.config))(state.meta.params)

@@ -9,6 +9,8 @@ heuristic-weighted BC variants.
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import jax
 import jax.numpy as jnp
 import optax
@@ -16,7 +18,6 @@ import optax
 from vaco.algos.base import (
     Metrics,
     Net,
-    State,
     apply_grads,
     copy_params,
     init_net,
@@ -34,15 +35,23 @@ def expectile_loss(diff: jax.Array, expectile: float) -> jax.Array:
 
 
 def td_target(batch: Batch, next_v: jax.Array, discount: float) -> jax.Array:
-    return batch.rewards + discount * (1.0 - batch.dones) * next_v
+    return batch.rewards + discount * (1.0 - batch.terminals) * next_v
 
 
 def twin_q_loss(q1: jax.Array, q2: jax.Array, target: jax.Array) -> jax.Array:
     return jnp.mean((q1 - target) ** 2) + jnp.mean((q2 - target) ** 2)
 
 
+class ValueState(NamedTuple):
+    """IQL's value networks: the twin critic, its Polyak target and V."""
+
+    q: Net
+    q_target: Any
+    v: Net
+
+
 class IQLValue:
-    """The value half of IQL: owns ``critic``, ``critic_target`` and ``value`` in the state."""
+    """The value half of IQL, on a `ValueState`."""
 
     def __init__(
         self,
@@ -61,37 +70,39 @@ class IQLValue:
         self.opt = make_optimizer(lr, eps, weight_decay)
         self.discount, self.tau, self.expectile = discount, tau, expectile
 
-    def init(self, key: jax.Array, obs_dim: int, act_dim: int) -> State:
+    def init(self, key: jax.Array, obs_dim: int, act_dim: int) -> ValueState:
         kq, kv = jax.random.split(key)
         obs, act = jnp.zeros((1, obs_dim)), jnp.zeros((1, act_dim))
         critic_params = self.critic.init(kq, obs, act)
         value_params = self.value.init(kv, obs)
-        return {
-            "critic": init_net(self.opt, critic_params),
-            "critic_target": copy_params(critic_params),
-            "value": init_net(self.opt, value_params),
-        }
+        return ValueState(
+            q=init_net(self.opt, critic_params),
+            q_target=copy_params(critic_params),
+            v=init_net(self.opt, value_params),
+        )
 
     def min_q(self, critic_params: object, obs: jax.Array, act: jax.Array) -> jax.Array:
         q1, q2 = self.critic.apply(critic_params, obs, act)
         return jnp.minimum(q1, q2)
 
-    def update(self, state: State, batch: Batch) -> tuple[State, Metrics]:
+    def update(self, state: ValueState, batch: Batch) -> tuple[ValueState, Metrics]:
         state, metrics, _ = self.update_with_advantage(state, batch)
         return state, metrics
 
-    def update_with_advantage(self, state: State, batch: Batch) -> tuple[State, Metrics, jax.Array]:
+    def update_with_advantage(
+        self, state: ValueState, batch: Batch
+    ) -> tuple[ValueState, Metrics, jax.Array]:
         """One value step; also returns ``min Q'(s, a) - V(s)`` from before the step (no
         gradient), the advantage IQL's policy extraction uses (as in CORL), so it costs no
         second pass through the target critic."""
-        target_q = self.min_q(state["critic_target"], batch.observations, batch.actions)
+        target_q = self.min_q(state.q_target, batch.observations, batch.actions)
 
         def v_loss(params: object) -> tuple[jax.Array, jax.Array]:
             v = self.value.apply(params, batch.observations)
             return expectile_loss(target_q - v, self.expectile), v
 
-        (vl, v), vg = jax.value_and_grad(v_loss, has_aux=True)(state["value"].params)
-        value = apply_grads(self.opt, state["value"], vg)
+        (vl, v), vg = jax.value_and_grad(v_loss, has_aux=True)(state.v.params)
+        value = apply_grads(self.opt, state.v, vg)
 
         next_v = self.value.apply(value.params, batch.next_observations)
         target = jax.lax.stop_gradient(td_target(batch, next_v, self.discount))
@@ -100,14 +111,11 @@ class IQLValue:
             q1, q2 = self.critic.apply(params, batch.observations, batch.actions)
             return twin_q_loss(q1, q2, target), q1
 
-        (ql, q1), qg = jax.value_and_grad(q_loss, has_aux=True)(state["critic"].params)
-        critic = apply_grads(self.opt, state["critic"], qg)
-        new = {
-            **state,
-            "value": value,
-            "critic": critic,
-            "critic_target": polyak(state["critic_target"], critic.params, self.tau),
-        }
+        (ql, q1), qg = jax.value_and_grad(q_loss, has_aux=True)(state.q.params)
+        critic = apply_grads(self.opt, state.q, qg)
+        new = ValueState(
+            q=critic, q_target=polyak(state.q_target, critic.params, self.tau), v=value
+        )
         metrics = {
             "value_loss": vl,
             "critic_loss": ql,
@@ -118,4 +126,4 @@ class IQLValue:
         return new, metrics, jax.lax.stop_gradient(target_q - v)
 
 
-__all__ = ["IQLValue", "Net", "expectile_loss", "td_target", "twin_q_loss"]
+__all__ = ["IQLValue", "ValueState", "expectile_loss", "td_target", "twin_q_loss"]

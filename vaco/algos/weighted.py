@@ -13,12 +13,13 @@ Eq. 5 with fixed heuristic weights instead of a learned meta network:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import Metrics, Phase, State, doc
-from vaco.algos.iql import ValueAndPolicy, ValueConfig, awr_weights
+from vaco.algos.base import Metrics, Phase, doc
+from vaco.algos.iql import IQLState, ValueAndPolicy, ValueConfig, awr_weights
 from vaco.data.sampling import Batch
 
 
@@ -31,7 +32,9 @@ def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
 class WeightedBCConfig(ValueConfig):
     """BC weighted by a fixed heuristic of a frozen IQL critic."""
 
-    weighting: str = doc("heuristic: value (Q / mean|Q|) or awr (exp(beta * A))", "awr")
+    weighting: Literal["value", "awr"] = doc(
+        "heuristic: value (Q / mean|Q|) or awr (exp(beta * A))", "awr"
+    )
     beta: float = doc("inverse temperature of AWR weights", 3.0)
     max_weight: float = doc("clip of the weights", 100.0)
     value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)
@@ -41,30 +44,38 @@ class WeightedBC(ValueAndPolicy):
     name = "weighted-bc"
 
     def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:
-        if config.weighting not in ("value", "awr"):
-            from vaco.errors import VacoError
-
-            raise VacoError(f"unknown weighting '{config.weighting}'; use value or awr")
         super().__init__(config, obs_dim, act_dim)
         self.config = config
 
-    def value_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
-        del key
-        return self.value.update(state, batch)
+    def init(self, key: jax.Array) -> IQLState:
+        return self.init_iql_state(key)
 
-    def weights(self, state: State, batch: Batch) -> jax.Array:
-        q = self.value.min_q(state["critic"].params, batch.observations, batch.actions)
+    def value_update(
+        self, state: IQLState, batch: Batch, key: jax.Array
+    ) -> tuple[IQLState, Metrics]:
+        del key
+        critic, metrics = self.value.update(state.critic, batch)
+        return state._replace(critic=critic), metrics
+
+    def weights(self, state: IQLState, batch: Batch) -> jax.Array:
+        q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
         if self.config.weighting == "value":
             return value_weights(q, self.config.max_weight)
-        v = self.value.value.apply(state["value"].params, batch.observations)
+        v = self.value.value.apply(state.critic.v.params, batch.observations)
         return awr_weights(q - v, self.config.beta, self.config.max_weight)
 
-    def policy_update(self, state: State, batch: Batch, key: jax.Array) -> tuple[State, Metrics]:
+    def policy_update(
+        self, state: IQLState, batch: Batch, key: jax.Array
+    ) -> tuple[IQLState, Metrics]:
         del key
         weights = self.weights(state, batch)
-        state, metrics = self.policy.weighted_step(state, batch, weights)
-        return state, {**metrics, "weight_mean": jnp.mean(weights), "weight_std": jnp.std(weights)}
+        policy, metrics = self.policy.weighted_step(state.policy, batch, weights)
+        spread = {"weight_mean": jnp.mean(weights), "weight_std": jnp.std(weights)}
+        return state._replace(policy=policy), {**metrics, **spread}
 
-    def phases(self, steps: int) -> list[Phase]:
+    def phases(self, steps: int) -> list[Phase[IQLState]]:
         k1 = self.config.value_steps or steps
-        return [Phase("value", k1, self.value_update), Phase("policy", steps, self.policy_update)]
+        return [
+            Phase("value", k1, self.value_update, evaluates=False),
+            Phase("policy", steps, self.policy_update),
+        ]

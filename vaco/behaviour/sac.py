@@ -22,8 +22,8 @@ actor on ``alpha log pi(a|s) - min Q(s, a)``; temperature on
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -37,9 +37,11 @@ import numpy as np
 
 from vaco.algos.base import Net, apply_grads, copy_params, init_net, make_optimizer, polyak
 from vaco.data.dataset import TRANSITION_KEYS
+from vaco.data.sampling import Batch
 from vaco.evaluate import env_sizes, evaluate, make_env
 from vaco.export import export_policy
 from vaco.nets import MLP, TwinQ, hidden_sizes
+from vaco.seeding import Stream, reset_seed
 
 LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
 
@@ -84,6 +86,18 @@ class SACConfig:
     checkpoint_every: int = 20_000
     eval_episodes: int = 10
 
+    @classmethod
+    def for_steps(cls, steps: int, hidden: int = 256) -> SACConfig:
+        """The config for a run of ``steps`` environment steps, as `vaco data record` and
+        `vaco data zoo train` both use it: 5000 random steps first and a snapshot every 10k
+        steps (D4RL's cadence), both shrunk for short runs (half the run, a twentieth)."""
+        base = cls(hidden=hidden)
+        return dataclasses.replace(
+            base,
+            learning_starts=max(base.batch_size, min(base.learning_starts, steps // 2)),
+            snapshot_every=max(1, min(base.snapshot_every, steps // 20)),
+        )
+
 
 class SACState(NamedTuple):
     actor: Net
@@ -116,30 +130,30 @@ class SAC:
         return sample_action(mean, log_std, key)[0]
 
     def update(
-        self, s: SACState, batch: dict[str, jax.Array], key: jax.Array
+        self, s: SACState, batch: Batch, key: jax.Array
     ) -> tuple[SACState, dict[str, jax.Array]]:
         cfg = self.config
         k1, k2 = jax.random.split(key)
         alpha = jnp.exp(s.log_alpha.params)
-        mean, log_std = self.actor.apply(s.actor.params, batch["next_obs"])
+        mean, log_std = self.actor.apply(s.actor.params, batch.next_observations)
         next_a, next_logp = sample_action(mean, log_std, k1)
-        tq1, tq2 = self.critic.apply(s.critic_target, batch["next_obs"], next_a)
-        target = batch["rew"] + cfg.discount * (1 - batch["done"]) * (
+        tq1, tq2 = self.critic.apply(s.critic_target, batch.next_observations, next_a)
+        target = batch.rewards + cfg.discount * (1 - batch.terminals) * (
             jnp.minimum(tq1, tq2) - alpha * next_logp
         )
         target = jax.lax.stop_gradient(target)
 
         def critic_loss(p: Any) -> jax.Array:
-            q1, q2 = self.critic.apply(p, batch["obs"], batch["act"])
+            q1, q2 = self.critic.apply(p, batch.observations, batch.actions)
             return jnp.mean((q1 - target) ** 2) + jnp.mean((q2 - target) ** 2)
 
         cl, cg = jax.value_and_grad(critic_loss)(s.critic.params)
         critic = apply_grads(self.opt, s.critic, cg)
 
         def actor_loss(p: Any) -> tuple[jax.Array, jax.Array]:
-            m, ls = self.actor.apply(p, batch["obs"])
+            m, ls = self.actor.apply(p, batch.observations)
             a, logp = sample_action(m, ls, k2)
-            q1, q2 = self.critic.apply(critic.params, batch["obs"], a)
+            q1, q2 = self.critic.apply(critic.params, batch.observations, a)
             return jnp.mean(alpha * logp - jnp.minimum(q1, q2)), logp
 
         (al, logp), ag = jax.value_and_grad(actor_loss, has_aux=True)(s.actor.params)
@@ -151,10 +165,10 @@ class SAC:
         return new, {"critic_loss": cl, "actor_loss": al, "alpha": alpha}
 
     def update_many(
-        self, s: SACState, batches: dict[str, jax.Array], key: jax.Array
+        self, s: SACState, batches: Batch, key: jax.Array
     ) -> tuple[SACState, dict[str, jax.Array]]:
         """One update per leading row of ``batches``, in order; the last update's metrics."""
-        keys = jax.random.split(key, batches["obs"].shape[0])
+        keys = jax.random.split(key, batches.observations.shape[0])
 
         def body(state: SACState, xs: Any) -> tuple[SACState, dict[str, jax.Array]]:
             return self.update(state, xs[0], xs[1])
@@ -202,10 +216,10 @@ def train_sac(
     than the run first had (the same as a run started with that many).
     """
     from vaco.checkpoint import load_checkpoint, save_checkpoint
-    from vaco.data.record import RECORD_SEED_BASE
     from vaco.errors import VacoError
     from vaco.export import NumpyPolicy
-    from vaco.train import commit_id
+    from vaco.io import write_json, write_text
+    from vaco.provenance import commit_id
 
     cfg = config or SACConfig()
     if cfg.learning_starts < cfg.batch_size or cfg.train_every < 1:
@@ -246,7 +260,7 @@ def train_sac(
         ]
         lines = (out / "progress.jsonl").read_text().splitlines()
         kept = [line for line in lines if json.loads(line)["step"] <= t0]
-        (out / "progress.jsonl").write_text("".join(line + "\n" for line in kept))
+        write_text(out / "progress.jsonl", "".join(line + "\n" for line in kept))
     else:
         key = jax.random.PRNGKey(seed)
         key, k_init = jax.random.split(key)
@@ -255,7 +269,7 @@ def train_sac(
         rng = np.random.default_rng(seed)
         t0, episode, commit, snapshots = 0, 0, commit_id(), []
         (out / "progress.jsonl").unlink(missing_ok=True)
-    obs, _ = env.reset(seed=RECORD_SEED_BASE + episode)
+    obs, _ = env.reset(seed=reset_seed(Stream.SAC_RESET, seed, episode))
     last_ckpt, started = t0, time.perf_counter()
     unit_act = lambda a: 2 * (a - low) / (high - low) - 1  # noqa: E731
     for t in range(t0, steps):
@@ -274,18 +288,18 @@ def train_sac(
         obs, done = nxt, terminated or truncated
         if done:
             episode += 1
-            obs, _ = env.reset(seed=RECORD_SEED_BASE + episode)
+            obs, _ = env.reset(seed=reset_seed(Stream.SAC_RESET, seed, episode))
         if t + 1 >= cfg.learning_starts and (t + 1) % cfg.train_every == 0:
             idx = rng.integers(0, t + 1, (cfg.train_every, cfg.batch_size))
-            batch = {
-                "obs": buf["observations"][idx],
-                "act": unit_act(buf["actions"][idx]),
-                "rew": buf["rewards"][idx],
-                "next_obs": buf["next_observations"][idx],
-                "done": buf["terminals"][idx],
-            }
+            batch = Batch(
+                observations=jnp.asarray(buf["observations"][idx]),
+                actions=jnp.asarray(unit_act(buf["actions"][idx])),
+                rewards=jnp.asarray(buf["rewards"][idx]),
+                next_observations=jnp.asarray(buf["next_observations"][idx]),
+                terminals=jnp.asarray(buf["terminals"][idx]),
+            )
             key, k_upd = jax.random.split(key)
-            state, _ = update(state, {k: jnp.asarray(v) for k, v in batch.items()}, k_upd)
+            state, _ = update(state, batch, k_upd)
         if (t + 1) % cfg.snapshot_every == 0 or t + 1 == steps:
             path = export_snapshot(
                 out / "snapshots" / f"step{t + 1}.npz", state.actor.params, low, high
@@ -294,7 +308,7 @@ def train_sac(
             snapshots.append(Snapshot(t + 1, path, ret))
             rate = (t + 1 - t0) / (time.perf_counter() - started)
             line = {"step": t + 1, "eval_return": ret, "steps_per_s": rate}
-            with open(out / "progress.jsonl", "a") as f:
+            with open(out / "progress.jsonl", "a", encoding="utf-8") as f:
                 f.write(json.dumps(line) + "\n")
             if log:
                 log(f"step {t + 1}: return {ret:.1f} ({rate:.0f} steps/s)")
@@ -313,16 +327,13 @@ def train_sac(
     env.close()
     if not (buf["terminals"][-1] or buf["timeouts"][-1]):
         buf["timeouts"][-1] = 1.0
-    with open(out / "run.json.tmp", "w") as f:
-        json.dump(
-            {
-                **settings,
-                "commit": commit,
-                "resumed_commits": resumed_commits,
-                "snapshots": [(s.step, s.eval_return) for s in snapshots],
-            },
-            f,
-            indent=1,
-        )
-    os.replace(out / "run.json.tmp", out / "run.json")
+    write_json(
+        out / "run.json",
+        {
+            **settings,
+            "commit": commit,
+            "resumed_commits": resumed_commits,
+            "snapshots": [(s.step, s.eval_return) for s in snapshots],
+        },
+    )
     return snapshots, buf

@@ -12,6 +12,7 @@ applies exactly what training saw.
 
 from __future__ import annotations
 
+import typing
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
@@ -22,6 +23,7 @@ from vaco.data.scores import env_family
 from vaco.errors import VacoError
 
 RewardMode = Literal["auto", "none", "locomotion", "antmaze"]
+"""The reward conventions a config's ``reward_mode`` may name."""
 LOCOMOTION_FAMILIES = ("hopper", "halfcheetah", "walker2d", "ant")
 STD_EPS = 1e-3
 
@@ -77,8 +79,10 @@ class Preprocessing:
 
 
 def resolve_reward_mode(mode: str, dataset: Dataset) -> str:
-    if mode not in ("auto", "none", "locomotion", "antmaze"):
-        raise VacoError(f"unknown reward mode '{mode}'; use auto, none, locomotion or antmaze")
+    if mode not in typing.get_args(RewardMode):
+        raise VacoError(
+            f"unknown reward mode '{mode}'; use {', '.join(typing.get_args(RewardMode))}"
+        )
     if mode != "auto":
         return mode
     family = None
