@@ -34,9 +34,10 @@ import yaml
 
 from vaco.algos import ALGORITHMS
 from vaco.algos.base import config_fields
+from vaco.io import write_json, write_text
 from vaco.logs import read_metrics
 from vaco.parallel import SINGLE_THREAD_FLAGS
-from vaco.train import commit_id, machine_id, write_json
+from vaco.provenance import stamp
 
 DEFAULT_RESULTS = Path(__file__).resolve().parent / "results" / "locomotion"
 
@@ -158,8 +159,7 @@ def record_cell(cell: Cell, directory: Path, results: Path, args: argparse.Names
         if "eval/score" in r
     ]
     report = {
-        "commit": commit_id(),
-        "machine": machine_id(),
+        **stamp(),
         "dataset": cell.dataset_name,
         "label": cell.label,
         "algo": cell.algo,
@@ -274,7 +274,7 @@ def write_table(results: Path) -> Path:
                 f"{c['final_score']:.1f} |"
             )
     path = results / "table.md"
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text(path, "\n".join(lines) + "\n")
     return path
 
 

@@ -25,7 +25,8 @@ from benchmarks.common import RESULTS, write_result
 from vaco.analysis.weights import pearson, plot_study, spearman, study_run
 from vaco.data import load_dataset
 from vaco.envs import projectile
-from vaco.train import RunConfig, train
+from vaco.run import RunConfig
+from vaco.train import train
 
 
 def main() -> None:

@@ -24,7 +24,8 @@ import numpy as np
 from benchmarks.common import write_result
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
-from vaco.train import RunConfig, train
+from vaco.run import RunConfig
+from vaco.train import train
 
 
 def policy_quality(policy_path: Path, heights: np.ndarray) -> tuple[float, float]:

@@ -76,7 +76,7 @@ def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, r
     carry = {"state": jax.vmap(algo.init)(keys[:, 0]), "key": keys[:, 1]}
     data = synthetic_data(jax.random.PRNGKey(123))
     compiled = make_chunk(phase.update, CHUNK, BATCH, n_seeds).lower(carry, data).compile()
-    flops = update_flops(phase.update, jax.tree_util.tree_map(lambda x: x[0], carry["state"]), data)
+    flops = update_flops(phase.update, jax.tree_util.tree_map(lambda x: x[0], carry.state), data)
     carry, _ = compiled(carry, data)  # warm-up
     jax.block_until_ready(carry)
     times = []

@@ -1,7 +1,9 @@
 """Entry point of one worker process of `vaco.parallel`: ``python -m vaco._worker DIR CORE``.
 
-It pins itself to its core and asks to die with its parent before JAX is imported, so XLA
-sizes its thread pool for one core and a killed run leaves no stray writers.
+It pins itself to its core (unless CORE is -1) and asks to die with its parent before JAX is
+imported, so XLA sizes its thread pool for one core and a killed run leaves no stray
+writers. It runs the training loop over its seeds in DIR, resuming from DIR's checkpoint if
+there is one, and marks DIR done.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from pathlib import Path
 
 
 def _pin(core: int) -> None:
-    if hasattr(os, "sched_setaffinity"):
+    if core >= 0 and hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {core})
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
@@ -26,19 +28,20 @@ def main(argv: list[str]) -> int:
     _pin(core)
     import yaml
 
+    from vaco.data import Preprocessing
     from vaco.errors import VacoError
-    from vaco.train import RunConfig, train
+    from vaco.io import write_text
+    from vaco.run import Run, RunConfig, RunDir
+    from vaco.train import train_loop
 
-    if (wdir / "result.json").exists():
+    out = RunDir(wdir)
+    if out.done.exists():
         return 0
     try:
-        spec = yaml.safe_load((wdir / "worker.yaml").read_text(encoding="utf-8"))
-        train(
-            RunConfig.from_dict(spec),
-            wdir,
-            resume=(wdir / "config.yaml").exists(),
-            progress_bar=False,
-        )
+        spec = yaml.safe_load(out.worker_spec.read_text(encoding="utf-8"))
+        run = Run(RunConfig.from_dict(spec["run"]), Preprocessing.from_dict(spec["preprocessing"]))
+        train_loop(run, out, resume=out.checkpoint.exists(), progress_bar=False)
+        write_text(out.done, "done\n")
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)
         return 2

@@ -1,12 +1,19 @@
-"""One single-threaded process per CPU core, each training a group of the run's seeds.
+"""Seeds in single-threaded processes, so that every CPU core trains.
 
 On a small multi-core CPU this beats one multi-threaded process with every seed under
-``vmap`` (benchmarks/throughput.py measures both). The parent writes a ``worker.yaml`` into
-``OUT/workers/gN/``, starts ``python -m vaco._worker OUT/workers/gN CORE``, which pins itself to one core,
-and, when all are done, merges their checkpoints, metrics and evaluations into ``OUT`` so
-the run directory looks exactly as in vmap mode (`vaco eval` and resume work the same).
-Workers die with the parent (PR_SET_PDEATHSIG), so a killed run leaves no stray writers,
-and ``--resume`` resumes each unfinished worker from its own checkpoint.
+``vmap`` (benchmarks/throughput.py measures both). `assign` spreads the seeds so that no core
+idles: as many equal groups as cores, each pinned to its core, when the seeds divide evenly;
+otherwise one process per seed, left to the OS scheduler (3 seeds on 2 cores run as three
+processes sharing both cores, not as 2 + 1, where one core would idle for half the run).
+
+The parent writes ``worker.yaml`` (the run config with the group's seeds, and the stored
+preprocessing) into ``OUT/workers/gN/`` and starts ``python -m vaco._worker OUT/workers/gN
+CORE``. The worker runs the training loop over its seeds, checkpointing into its own
+directory, and marks that it is done. The parent then merges the checkpoints, metrics and
+evaluations into ``OUT``, so the run directory looks exactly as in vmap mode (`vaco eval` and
+resume work the same). Workers die with the parent (PR_SET_PDEATHSIG), so a killed run
+leaves no stray writers, and ``--resume`` resumes each unfinished worker from its own
+checkpoint.
 """
 
 from __future__ import annotations
@@ -16,126 +23,147 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import numpy as np
 import yaml
 
-from vaco.checkpoint import load_checkpoint, save_checkpoint
+from vaco.checkpoint import PROGRESS_KEY, load_checkpoint, save_checkpoint
 from vaco.errors import VacoError
-from vaco.logs import io_error, read_metrics
+from vaco.io import write_text
+from vaco.logs import read_metrics
+from vaco.run import Carry, Progress, Run, RunDir
 
 SINGLE_THREAD_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+UNPINNED = -1
 
 
-def _cores() -> list[int]:
+class Worker(NamedTuple):
+    dir: RunDir
+    seeds: list[int]
+    core: int
+    """The core it is pinned to, or UNPINNED."""
+
+
+def cores() -> list[int]:
     if hasattr(os, "sched_getaffinity"):
         return sorted(os.sched_getaffinity(0))
     return list(range(os.cpu_count() or 1))
 
 
-def _groups(seeds: list[int], n: int) -> list[list[int]]:
-    return [g for g in (seeds[i::n] for i in range(n)) if g]
+def assign(seeds: list[int], available: list[int]) -> list[tuple[list[int], int]]:
+    """(seed group, core) per process: even groups pinned to cores, else one unpinned
+    process per seed."""
+    n = len(available)
+    if len(seeds) % n == 0 or len(seeds) < n:
+        groups = [seeds[i::n] for i in range(min(n, len(seeds)))]
+        return [(g, available[i]) for i, g in enumerate(groups)]
+    return [([s], UNPINNED) for s in seeds]
+
+
+def worker_spec(run: Run, out: RunDir, seeds: list[int]) -> dict[str, Any]:
+    config = {
+        **run.run.to_dict(),
+        "seeds": seeds,
+        "parallel": "vmap",
+        "tensorboard_dir": run.run.tensorboard_dir or str(out.tensorboard.resolve()),
+    }
+    return {"run": config, "preprocessing": run.prep.to_dict()}
+
+
+def _stored_workers(out: RunDir) -> list[Worker]:
+    """The workers of an interrupted run, with their seed groups as first assigned (a resumed
+    run keeps its groups even on a machine with other cores)."""
+    specs = sorted(out.root.glob("workers/g*/worker.yaml"), key=lambda p: int(p.parent.name[1:]))
+    groups = [yaml.safe_load(p.read_text(encoding="utf-8"))["run"]["seeds"] for p in specs]
+    pinned = len(groups) <= len(cores()) and all(len(g) == len(groups[0]) for g in groups)
+    return [
+        Worker(RunDir(p.parent), g, cores()[i] if pinned else UNPINNED)
+        for i, (p, g) in enumerate(zip(specs, groups, strict=True))
+    ]
 
 
 def train_in_processes(
-    run: Any, out: Path, resume: bool, progress_bar: bool
-) -> tuple[Any, dict[str, Any]]:
-    from vaco.train import CHECKPOINT
-
-    cores = _cores()
-    groups = _groups(run.seeds, len(cores))
-    workers = []
-    for i, group in enumerate(groups):
-        wdir = out / "workers" / f"g{i}"
-        try:
-            wdir.mkdir(parents=True, exist_ok=True)
-            spec = {
-                **run.run.to_dict(),
-                "seeds": group,
-                "parallel": "vmap",
-                "tensorboard_dir": run.run.tensorboard_dir or str(out.resolve() / "tb"),
-            }
-            (wdir / "worker.yaml").write_text(
-                yaml.safe_dump(spec, sort_keys=False), encoding="utf-8"
-            )
-        except OSError as exc:
-            raise io_error(wdir, exc) from exc
-        workers.append((wdir, group))
+    run: Run, out: RunDir, resume: bool, progress_bar: bool
+) -> tuple[Any, Progress]:
+    workers = _stored_workers(out) if resume else []
+    if not workers:
+        workers = [
+            Worker(out.worker(i), group, core)
+            for i, (group, core) in enumerate(assign(run.seeds, cores()))
+        ]
+        for w in workers:
+            spec = yaml.safe_dump(worker_spec(run, out, w.seeds), sort_keys=False)
+            write_text(w.dir.worker_spec, spec)
     env = dict(
         os.environ, XLA_FLAGS=(os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
     )
     procs: list[subprocess.Popen[bytes] | None] = []
-    for i, (wdir, _) in enumerate(workers):
-        if (wdir / "result.json").exists():
+    for w in workers:
+        if w.dir.done.exists():
             procs.append(None)
             continue
-        log = (wdir / "worker.log").open("a", encoding="utf-8")
-        core = cores[i % len(cores)]
+        log = (w.dir.root / "worker.log").open("a", encoding="utf-8")
         procs.append(
             subprocess.Popen(
-                [sys.executable, "-m", "vaco._worker", str(wdir), str(core)],
+                [sys.executable, "-m", "vaco._worker", str(w.dir.root), str(w.core)],
                 env=env,
                 stdout=log,
                 stderr=subprocess.STDOUT,
             )
         )
     _watch(procs, workers, run, progress_bar)
+    return _merge(run, workers, out)
+
+
+def _merge(run: Run, workers: list[Worker], out: RunDir) -> tuple[Any, Progress]:
+    """The workers' checkpoints, evaluations and metrics as one run, in the run's seed order."""
     template = run.initial_carry()
-    states, progresses = [], []
-    offset = 0
-    for wdir, group in workers:
-        lo, hi = offset, offset + len(group)
-        sub = jax.tree_util.tree_map(lambda x, lo=lo, hi=hi: x[lo:hi], template)
-        carry, progress = load_checkpoint(wdir / CHECKPOINT, sub)
-        states.append(carry)
-        progresses.append(progress)
-        offset += len(group)
-    order = [s for _, g in workers for s in g]
+    carries, progresses = [], []
+    for w in workers:
+        k = len(w.seeds)
+        sub = jax.tree_util.tree_map(lambda x, k=k: x[:k], template)
+        carry, stored = load_checkpoint(w.dir.checkpoint, sub)
+        carries.append(carry)
+        progresses.append(Progress.from_dict(stored))
+    order = [s for w in workers for s in w.seeds]
     perm = np.array([order.index(s) for s in run.seeds])
-    merged = jax.tree_util.tree_map(lambda *xs: np.concatenate(xs)[perm], *states)
+    merged: Carry = jax.tree_util.tree_map(lambda *xs: np.concatenate(xs)[perm], *carries)
     progress = _merge_progress(progresses, perm)
-    _merge_metrics([w for w, _ in workers], out)
-    save_checkpoint(out / CHECKPOINT, merged, progress)
-    return merged["state"], progress
+    _merge_metrics([w.dir for w in workers], out)
+    save_checkpoint(out.checkpoint, merged, progress.to_dict())
+    return merged.state, progress
 
 
-def _read_progress(wdir: Path) -> dict[str, Any] | None:
-    from vaco.train import CHECKPOINT
-
+def _read_progress(wdir: RunDir) -> Progress | None:
     try:
-        with np.load(wdir / CHECKPOINT, allow_pickle=False) as data:
-            progress: dict[str, Any] = json.loads(str(data["__progress__"]))
-            return progress
+        with np.load(wdir.checkpoint, allow_pickle=False) as data:
+            return Progress.from_dict(json.loads(str(data[PROGRESS_KEY])))
     except (OSError, ValueError, KeyError):
         return None
 
 
-def _show(
-    bar: Any, states: list[dict[str, Any] | None], phases: list[Any], run: Any, n: int
-) -> None:
+def _show(bar: Any, states: list[Progress | None], run: Run, n: int) -> None:
     """Advance the bar to the slowest worker; redraw only when its step changes."""
-    if not all(states):
-        return
     known = [p for p in states if p is not None]
-    slowest = min(known, key=lambda p: p["global_step"])
-    if slowest["global_step"] == bar.n:
+    if len(known) < len(states):
         return
-    phase = phases[min(slowest["phase"], len(phases) - 1)].name
+    phases = run.phases()
+    slowest = min(known, key=lambda p: p.global_step)
+    if slowest.global_step == bar.n:
+        return
+    phase = phases[min(slowest.phase, len(phases) - 1)].name
     bar.set_description(f"{phase} ({n} processes)", refresh=False)
-    evals = [p["evals"][-1] for p in known if p["evals"]]
+    evals = [p.evals[-1] for p in known if p.evals]
     if len(evals) == len(known) and len({e["step"] for e in evals}) == 1:
         scores = run.scores(np.concatenate([np.asarray(e["returns"]) for e in evals]))
         if scores is not None:
             bar.set_postfix(score=f"{float(scores.mean()):.1f}", refresh=False)
-    bar.update(slowest["global_step"] - bar.n)
+    bar.update(slowest.global_step - bar.n)
 
 
-def _watch(
-    procs: list[Any], workers: list[tuple[Path, list[int]]], run: Any, progress_bar: bool
-) -> None:
+def _watch(procs: list[Any], workers: list[Worker], run: Run, progress_bar: bool) -> None:
     """Wait for the workers; one progress bar for the run: the slowest worker's step and
     phase, and the latest evaluation score over all seeds."""
     phases = run.phases()
@@ -154,17 +182,20 @@ def _watch(
         while True:
             codes = [p.poll() if p is not None else 0 for p in procs]
             if bar is not None:
-                _show(bar, [_read_progress(w) for w, _ in workers], phases, run, len(workers))
+                _show(bar, [_read_progress(w.dir) for w in workers], run, len(workers))
             failed = [i for i, c in enumerate(codes) if c not in (None, 0)]
             if failed:
                 for p in procs:
                     if p is not None and p.poll() is None:
                         p.kill()
-                wdir = workers[failed[0]][0]
+                wdir = workers[failed[0]].dir.root
                 lines = (wdir / "worker.log").read_text(encoding="utf-8").strip().splitlines()
                 last = lines[-1] if lines else "no output"
                 raise VacoError(f"worker {wdir.name} failed: {last.removeprefix('vaco: error: ')}")
             if all(c == 0 for c in codes):
+                missing = [w.dir.root.name for w in workers if not w.dir.done.exists()]
+                if missing:
+                    raise VacoError(f"workers {missing} exited without finishing; see worker.log")
                 return
             time.sleep(0.2)
     finally:
@@ -172,27 +203,24 @@ def _watch(
             bar.close()
 
 
-def _merge_progress(progresses: list[dict[str, Any]], perm: np.ndarray) -> dict[str, Any]:
+def _merge_progress(progresses: list[Progress], perm: np.ndarray) -> Progress:
     evals = []
-    for records in zip(*(p["evals"] for p in progresses), strict=True):
+    for records in zip(*(p.evals for p in progresses), strict=True):
         returns = np.concatenate([np.asarray(r["returns"]) for r in records])[perm]
         evals.append({"step": records[0]["step"], "returns": returns.tolist()})
     first = progresses[0]
-    return {
-        **first,
-        "evals": evals,
-        "train_time": max(p["train_time"] for p in progresses),
-        "compile_time": max(p["compile_time"] for p in progresses),
-        "metrics_offset": 0,
-    }
+    return Progress(
+        phase=first.phase,
+        phase_step=first.phase_step,
+        global_step=first.global_step,
+        metrics_offset=0,
+        evals=evals,
+        train_time=max(p.train_time for p in progresses),
+        compile_time=max(p.compile_time for p in progresses),
+    )
 
 
-def _merge_metrics(worker_dirs: list[Path], out: Path) -> None:
-    rows = [row for w in worker_dirs for row in read_metrics(w / "metrics.jsonl")]
+def _merge_metrics(worker_dirs: list[RunDir], out: RunDir) -> None:
+    rows = [row for w in worker_dirs for row in read_metrics(w.metrics)]
     rows.sort(key=lambda r: (r["step"], r["seed"], "phase" not in r))
-    tmp = out / ".metrics.jsonl.tmp"
-    try:
-        tmp.write_text("".join(json.dumps(r) + "\n" for r in rows), encoding="utf-8")
-        os.replace(tmp, out / "metrics.jsonl")
-    except OSError as exc:
-        raise io_error(out / "metrics.jsonl", exc) from exc
+    write_text(out.metrics, "".join(json.dumps(r) + "\n" for r in rows))

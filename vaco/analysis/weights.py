@@ -21,6 +21,7 @@ from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
 from vaco.diagnostics import weight_shares
 from vaco.errors import VacoError
+from vaco.provenance import stamp_figure
 
 
 def pearson(x: np.ndarray, y: np.ndarray) -> float:
@@ -51,12 +52,11 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
     @jax.jit
     def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
         batch = type(data)(*(x[idx] for x in data))
-        q = algo.value.min_q(state["critic"].params, batch.observations, batch.actions)
-        v = algo.value.value.apply(state["value"].params, batch.observations)
+        q_params = state.critic.q.params
+        q = algo.value.min_q(q_params, batch.observations, batch.actions)
+        v = algo.value.value.apply(state.critic.v.params, batch.observations)
         pi = algo.act(state, batch.observations)
-        grad_a = jax.grad(
-            lambda a: jnp.sum(algo.value.min_q(state["critic"].params, batch.observations, a))
-        )(pi)
+        grad_a = jax.grad(lambda a: jnp.sum(algo.value.min_q(q_params, batch.observations, a)))(pi)
         first = jnp.sum((batch.actions - pi) * grad_a, axis=-1)
         return algo.weights_for(state, batch), q, v, first
 
@@ -71,24 +71,20 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
 
 def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
     """Correlations of the learned weights of a VACO run (first seed unless ``seed``)."""
-    import yaml
-
-    from vaco.checkpoint import load_checkpoint
-    from vaco.train import CHECKPOINT, Run, RunConfig
+    from vaco.run import load_run
 
     out = Path(out)
-    stored = yaml.safe_load((out / "config.yaml").read_text(encoding="utf-8"))
-    run = Run(RunConfig.from_dict(stored["run"]))
+    stored = load_run(out)
+    run, carry = stored.run, stored.carry
     if not isinstance(run.algo, VACO):
         raise VacoError(
             f"{out}: a {run.run.algo} run has no meta network; weights exist only for vaco*"
         )
-    carry, _ = load_checkpoint(out / CHECKPOINT, run.initial_carry())
     seed = run.seeds[0] if seed is None else seed
     if seed not in run.seeds:
         raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
     i = run.seeds.index(seed)
-    state = jax.tree_util.tree_map(lambda x: x[i], carry["state"])
+    state = jax.tree_util.tree_map(lambda x: x[i], carry.state)
     dataset = run.dataset
     data = device_arrays(run.prep.apply(dataset))
     per = sample_weights(run.algo, state, data, run.config.batch_size)
@@ -139,7 +135,8 @@ def plot_study(study: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     axes[1].set_title(
         f"per episode, Pearson {study['pearson_episode_weight_return']:.3f}", fontsize=9
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    stamp_figure(fig, seed=study["seed"], transitions=study["transitions"])
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)

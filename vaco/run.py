@@ -1,0 +1,372 @@
+"""A run: its config, its directory, its progress, and everything resolved from them.
+
+- `RunConfig`: what the user asks for (algorithm, dataset, seeds, budget), checked when built.
+- `RunDir`: the run directory's file names, in one place.
+- `Run`: the config resolved: the dataset, the algorithm, the preprocessing (fitted on a new
+  run, restored from ``dataset.json`` on a stored one) and the evaluation environment.
+- `Progress`: where a run stands; it travels in every checkpoint.
+- `load_run(dir)`: a stored run with its preprocessing, state and progress, as `vaco eval`,
+  the weight studies and ``--resume`` need it. `evaluate_run` re-evaluates one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import tyro
+import yaml
+from tyro.constructors import PrimitiveConstructorSpec
+
+from vaco.algos import ALGORITHMS, make_config
+from vaco.algos.base import Algorithm, CommonConfig, Phase
+from vaco.checkpoint import load_checkpoint
+from vaco.data import (
+    Preprocessing,
+    check_env_compat,
+    fit_preprocessing,
+    load_dataset,
+    normalized_score,
+    reference_scores,
+)
+from vaco.errors import VacoError
+from vaco.evaluate import env_sizes, evaluate
+from vaco.io import write_json, write_text
+
+
+def _seeds_from_args(args: list[str]) -> tuple[int, ...]:
+    try:
+        return tuple(int(s) for a in args for s in a.split(",") if s.strip())
+    except ValueError as exc:
+        raise ValueError(f"seeds must be integers, e.g. 0,1,2 (got {' '.join(args)})") from exc
+
+
+Seeds = Annotated[
+    tuple[int, ...],
+    PrimitiveConstructorSpec(
+        nargs="*",
+        metavar="SEED[,SEED...]",
+        instance_from_str=_seeds_from_args,
+        is_instance=lambda x: isinstance(x, tuple),
+        str_from_instance=lambda seeds: [",".join(map(str, seeds))],
+    ),
+]
+"""Seeds on the command line: ``--seeds 0,1,2`` or ``--seeds 0 1 2``."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One training run: an algorithm, a dataset and its seeds."""
+
+    algo: str = "vaco"
+    """Algorithm name (``vaco train --algo X --list-options`` lists its fields)."""
+    dataset: str = "projectile"
+    """An hdf5 path, a Minari id or a built-in name."""
+    seeds: Seeds = (0, 1, 2)
+    """Seeds trained side by side."""
+    steps: int = 5000
+    """Updates per phase (two-phase algorithms run a value phase first; see each config)."""
+    chunk: int = 500
+    """Updates per compiled call; logging, evaluation and checkpoints happen between chunks."""
+    eval_every: int = 0
+    """Evaluate every this many global steps in policy phases; 0: only at each phase's end."""
+    eval_episodes: int = 10
+    """Evaluation episodes per seed."""
+    env: str | None = None
+    """Evaluation environment; default: the dataset's metadata."""
+    ref_min: float | None = None
+    """Reference min score for normalisation (with ref_max); default: the dataset's."""
+    ref_max: float | None = None
+    """Reference max score for normalisation (with ref_min); default: the dataset's."""
+    options: Annotated[dict[str, Any], tyro.conf.Suppress] = field(default_factory=dict)
+    """Overrides of the algorithm's config fields (``--set FIELD=VALUE``)."""
+    tensorboard: bool = True
+    """Write TensorBoard event files."""
+    tensorboard_dir: str | None = None
+    """Where TensorBoard event files go (default OUT/tb)."""
+    parallel: Literal["auto", "vmap", "processes"] = "auto"
+    """How seeds run side by side: vmap (one program), processes (one single-threaded process
+    per core) or auto (processes on a multi-core CPU with several seeds, else vmap)."""
+
+    def __post_init__(self) -> None:
+        positive = {"steps": self.steps, "chunk": self.chunk, "eval_episodes": self.eval_episodes}
+        for name, value in positive.items():
+            if value < 1:
+                raise VacoError(f"{name} must be at least 1 (got {value})")
+        if self.eval_every < 0:
+            raise VacoError(
+                f"eval_every must be 0 (phase ends only) or positive (got {self.eval_every})"
+            )
+        if not self.seeds:
+            raise VacoError("no seeds given; pass e.g. --seeds 0,1,2")
+        if len(set(self.seeds)) != len(self.seeds) or min(self.seeds) < 0:
+            raise VacoError(f"seeds must be distinct and non-negative (got {list(self.seeds)})")
+        if (self.ref_min is None) != (self.ref_max is None):
+            raise VacoError("give both --ref-min and --ref-max, or neither")
+        if self.parallel not in ("auto", "vmap", "processes"):
+            raise VacoError(f"unknown parallel mode '{self.parallel}'; use auto, vmap or processes")
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["seeds"] = list(self.seeds)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunConfig:
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise VacoError(f"unknown run settings {sorted(unknown)}; known: {sorted(known)}")
+        values = dict(data)
+        if "seeds" in values:
+            seeds = values["seeds"]
+            values["seeds"] = tuple(int(s) for s in ([seeds] if isinstance(seeds, int) else seeds))
+        return cls(**values)
+
+
+RUN_FILES = {
+    "config": "config.yaml",
+    "dataset": "dataset.json",
+    "checkpoint": "checkpoint.npz",
+    "metrics": "metrics.jsonl",
+    "result": "result.json",
+    "curves": "curves.png",
+    "tensorboard": "tb",
+    "worker_spec": "worker.yaml",
+    "done": "done",
+}
+"""The files of a run directory. ``worker_spec`` and ``done`` exist only in the worker
+directories of processes mode (`vaco.parallel`): a worker's run config and preprocessing,
+and its mark that its loop finished."""
+
+
+@dataclass(frozen=True)
+class RunDir:
+    """A run directory's files by name (`RUN_FILES`)."""
+
+    root: Path
+    config: Path = field(init=False)
+    dataset: Path = field(init=False)
+    checkpoint: Path = field(init=False)
+    metrics: Path = field(init=False)
+    result: Path = field(init=False)
+    curves: Path = field(init=False)
+    tensorboard: Path = field(init=False)
+    worker_spec: Path = field(init=False)
+    done: Path = field(init=False)
+
+    def __post_init__(self) -> None:
+        for name, file in RUN_FILES.items():
+            object.__setattr__(self, name, self.root / file)
+
+    def policy(self, seed: int) -> Path:
+        return self.root / f"policy_seed{seed}.npz"
+
+    def worker(self, index: int) -> RunDir:
+        """The directory of worker ``index`` in processes mode."""
+        return RunDir(self.root / "workers" / f"g{index}")
+
+
+@dataclass
+class Progress:
+    """Where a run stands at a checkpoint."""
+
+    phase: int = 0
+    """Index of the phase being run."""
+    phase_step: int = 0
+    """Updates done in that phase."""
+    global_step: int = 0
+    """Updates done in all phases."""
+    metrics_offset: int = 0
+    """Byte length of metrics.jsonl at the checkpoint (a resumed run truncates to it)."""
+    evals: list[dict[str, Any]] = field(default_factory=list)
+    """Every evaluation so far: ``{"step": N, "returns": [[per episode] per seed]}``."""
+    train_time: float = 0.0
+    compile_time: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Progress:
+        return cls(**data)
+
+
+class Carry(NamedTuple):
+    """What the compiled loop carries per seed: the algorithm's state and the random key."""
+
+    state: Any
+    key: jax.Array
+
+
+class Run:
+    """A `RunConfig` resolved. ``prep`` restores stored preprocessing instead of fitting it."""
+
+    def __init__(self, config: RunConfig, prep: Preprocessing | None = None) -> None:
+        self.run = config
+        self.dataset = load_dataset(config.dataset)
+        self.env_id = config.env or self.dataset.info.env_id
+        bounds = None
+        if self.env_id:
+            obs_dim, act_dim, low, high = env_sizes(self.env_id)
+            check_env_compat(self.dataset, obs_dim, act_dim, self.env_id)
+            bounds = (low, high)
+        self.config: CommonConfig = make_config(config.algo, config.options)
+        if prep is None:
+            prep = fit_preprocessing(
+                self.dataset, self.config.normalize_states, self.config.reward_mode, bounds
+            )
+        elif len(prep.obs_mean) != self.dataset.obs_dim:
+            raise VacoError(
+                f"{config.dataset}: the stored preprocessing is for {len(prep.obs_mean)}-dimensional "
+                f"observations, the dataset has {self.dataset.obs_dim}; train a new run on it"
+            )
+        self.prep = prep
+        self.algo: Algorithm[Any] = ALGORITHMS[config.algo].cls(
+            self.config, self.dataset.obs_dim, self.dataset.act_dim
+        )
+        override = None
+        if config.ref_min is not None and config.ref_max is not None:
+            override = (config.ref_min, config.ref_max)
+        self.ref = reference_scores(self.dataset.info, override)
+        self.seeds = list(config.seeds)
+        self._act = jax.jit(jax.vmap(self.algo.act))
+
+    def initial_carry(self) -> Carry:
+        keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
+        split = jax.vmap(jax.random.split)(keys)
+        return Carry(jax.vmap(self.algo.init)(split[:, 0]), split[:, 1])
+
+    def phases(self) -> list[Phase[Any]]:
+        return list(self.algo.phases(self.run.steps))
+
+    def evaluate(
+        self, state: Any, episodes: int, seeds: list[int] | None = None
+    ) -> np.ndarray | None:
+        """Returns per seed and episode, or None without an environment."""
+        if not self.env_id:
+            return None
+
+        def policy(obs: np.ndarray) -> np.ndarray:
+            unit = self._act(state, jnp.asarray(self.prep.normalize_obs(obs)))
+            return self.prep.env_actions(np.asarray(unit))
+
+        return evaluate(policy, self.env_id, seeds or self.seeds, episodes)
+
+    def scores(self, returns: np.ndarray) -> np.ndarray | None:
+        return None if self.ref is None else normalized_score(returns, self.ref)
+
+    def write_files(self, out: RunDir) -> None:
+        """config.yaml (the run and the algorithm's resolved config) and dataset.json (the
+        dataset's summary and the preprocessing that evaluation reuses)."""
+        config = {"run": self.run.to_dict(), "algorithm": dataclasses.asdict(self.config)}
+        write_text(out.config, yaml.safe_dump(config, sort_keys=False))
+        write_json(
+            out.dataset,
+            {
+                "dataset": self.dataset.summary(),
+                "preprocessing": self.prep.to_dict(),
+                "env_id": self.env_id,
+                "reference_scores": self.ref,
+            },
+        )
+
+
+def stored_config(out: RunDir) -> RunConfig:
+    if not out.config.exists():
+        raise VacoError(f"{out.root}: not a vaco run directory (config.yaml missing)")
+    try:
+        stored = yaml.safe_load(out.config.read_text(encoding="utf-8"))
+        return RunConfig.from_dict(stored["run"])
+    except (yaml.YAMLError, KeyError, TypeError) as exc:
+        raise VacoError(f"{out.config}: unreadable run config; it was not written by vaco") from exc
+
+
+def stored_preprocessing(out: RunDir) -> Preprocessing:
+    try:
+        data = json.loads(out.dataset.read_text(encoding="utf-8"))
+        return Preprocessing.from_dict(data["preprocessing"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise VacoError(
+            f"{out.dataset}: missing or unreadable; the run directory is incomplete"
+        ) from exc
+
+
+class StoredRun(NamedTuple):
+    run: Run
+    carry: Carry
+    progress: Progress
+    dir: RunDir
+
+
+def load_run(out: str | Path) -> StoredRun:
+    """A stored run, with the preprocessing it trained with and its last checkpoint."""
+    run_dir = RunDir(Path(out))
+    run = Run(stored_config(run_dir), stored_preprocessing(run_dir))
+    carry, progress = load_checkpoint(run_dir.checkpoint, run.initial_carry())
+    return StoredRun(run, carry, Progress.from_dict(progress), run_dir)
+
+
+def summarize(
+    run: Run, evals: list[dict[str, Any]], seeds: list[int] | None = None
+) -> dict[str, Any]:
+    """Per-seed final and best evaluation, and mean +- std (over seeds, ddof 0) of the final."""
+    seeds = run.seeds if seeds is None else seeds
+    per_seed: dict[str, Any] = {}
+    summary: dict[str, Any] = {"per_seed": per_seed}
+    if not evals:
+        return summary
+    final = np.asarray(evals[-1]["returns"])
+    history = [np.asarray(e["returns"]).mean(axis=1) for e in evals]
+    for i, seed in enumerate(seeds):
+        seed_hist = [h[i] for h in history]
+        best = int(np.argmax(seed_hist))
+        entry: dict[str, Any] = {
+            "final": {"step": evals[-1]["step"], "return": float(final[i].mean())},
+            "best": {"step": evals[best]["step"], "return": float(seed_hist[best])},
+        }
+        if run.ref is not None:
+            entry["final"]["score"] = float(normalized_score(final[i].mean(), run.ref))
+            entry["best"]["score"] = float(normalized_score(seed_hist[best], run.ref))
+        per_seed[str(seed)] = entry
+    final_means = final.mean(axis=1)
+    summary["return_mean"], summary["return_std"] = (
+        float(final_means.mean()),
+        float(final_means.std()),
+    )
+    if run.ref is not None:
+        scores = normalized_score(final_means, run.ref)
+        summary["score_mean"], summary["score_std"] = float(scores.mean()), float(scores.std())
+    return summary
+
+
+def evaluate_run(
+    out: str | Path, episodes: int | None = None, seed: int | None = None
+) -> dict[str, Any]:
+    """Re-evaluate a stored run (all seeds, or one) with its stored preprocessing."""
+    stored = load_run(out)
+    run, state, seeds = stored.run, stored.carry.state, stored.run.seeds
+    if seed is not None:
+        if seed not in seeds:
+            raise VacoError(f"seed {seed} is not in this run (seeds {seeds})")
+        i = seeds.index(seed)
+        state = jax.tree_util.tree_map(lambda x: x[i : i + 1], state)
+        seeds = [seed]
+    if episodes is not None and episodes < 1:
+        raise VacoError(f"episodes must be at least 1 (got {episodes})")
+    returns = run.evaluate(state, episodes or run.run.eval_episodes, seeds)
+    if returns is None:
+        raise VacoError("no evaluation environment; pass --env when training")
+    return {
+        "algo": run.run.algo,
+        "dataset": run.dataset.info.name,
+        "env_id": run.env_id,
+        "seeds": seeds,
+        **summarize(run, [{"step": -1, "returns": returns.tolist()}], seeds),
+    }
