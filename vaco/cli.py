@@ -1,7 +1,10 @@
-"""The `vaco` command line: a thin layer over the library.
+"""The `vaco` command line: typed dataclasses parsed by tyro, each a thin call into the library.
 
 Every user error surfaces as a `VacoError`, printed as one line on stderr with exit status 2
-and no traceback.
+and no traceback; tyro reports malformed flags itself, also with status 2.
+
+``vaco train`` reads its flags from `vaco.run.RunConfig` (its field docstrings are the help
+texts), on top of a YAML file (``--config``) or, with ``--resume DIR``, the stored run.
 """
 
 from __future__ import annotations
@@ -11,83 +14,296 @@ import importlib.util
 import json
 import sys
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any
+
+import tyro
+
+from vaco.errors import VacoError
+from vaco.run import RunConfig, Seeds
+
+Flag = Annotated[bool, tyro.conf.FlagCreatePairsOff]
 
 
-def _cmd_data_info(args: argparse.Namespace) -> int:
-    from vaco.data import load_dataset, reference_scores
-
-    dataset = load_dataset(args.spec, download=not args.no_download)
-    summary = dataset.summary()
-    ref = reference_scores(dataset.info)
-    if ref is not None:
-        summary["ref_min_score"], summary["ref_max_score"] = ref
-    if args.check:
-        from vaco.data.checks import sanity_report
-
-        summary.update({f"check_{k}": v for k, v in sanity_report(dataset).items()})
-    if args.json:
-        print(json.dumps(summary))
-        return 0
-    width = max(len(k) for k in summary)
-    for key, value in summary.items():
-        shown = f"{value:.4f}" if isinstance(value, float) else value
-        print(f"{key:<{width}}  {shown}")
-    return 0
-
-
-def _cmd_data_record(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from vaco.data import write_hdf5, zoo
-    from vaco.data.record import record_tier
-
-    out = Path(args.out)
-    tiers = [t for t in args.tiers.split(",") if t]
-    size = args.size or 100_000
-    env_id = args.env_id
-
-    zoo_name = zoo.parse_name(env_id)
-    if zoo_name is not None:
-        env_id, tier = zoo_name
-        datasets = {tier: zoo.rebuild(env_id, tier, args.size, args.seed)}
-    elif args.policy is not None or tiers == ["random"]:
-        datasets = {
-            t: record_tier(env_id, t, size, args.seed, args.policy, args.reference_episodes)
-            for t in tiers
-        }
-    else:
-        from vaco.behaviour.sac import SACConfig
-
-        config = SACConfig(
-            hidden=args.sac_hidden,
-            learning_starts=min(5000, args.sac_steps // 2),
-            snapshot_every=max(1, args.sac_steps // 20),
-        )
-        datasets = zoo.record_sac_tiers(
-            env_id,
-            tiers,
-            size,
-            args.seed,
-            args.sac_steps,
-            out,
-            args.reference_episodes,
-            config,
-            resume=args.resume,
-        )
-    for tier, dataset in datasets.items():
-        path = write_hdf5(dataset, out / f"{env_id.replace('/', '_')}-{tier}.hdf5")
-        if not args.no_minari and importlib.util.find_spec("minari") is not None:
-            from vaco.data.minari_io import minari_id, write_minari
-
-            print(f"Minari dataset {write_minari(dataset, minari_id(env_id, tier))}")
-        s = dataset.summary()
+def _print_table(result: dict[str, Any]) -> None:
+    print(f"{result['algo']} on {result['dataset']} ({result.get('env_id')})")
+    print(f"{'seed':>6} {'final return':>14} {'final score':>12} {'best score':>11}")
+    for seed, entry in result.get("per_seed", {}).items():
+        fs, bs = entry["final"].get("score"), entry["best"].get("score")
+        shown = [f"{s:.2f}" if s is not None else "None" for s in (fs, bs)]
+        print(f"{seed:>6} {entry['final']['return']:>14.3f} {shown[0]:>12} {shown[1]:>11}")
+    if "score_mean" in result:
         print(
-            f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, "
-            f"return mean {s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
+            f"normalised score: {result['score_mean']:.2f} ± {result['score_std']:.2f} "
+            f"over {len(result['seeds'])} seeds"
         )
-        _print_check(dataset)
+    elif "return_mean" in result:
+        print(f"return: {result['return_mean']:.3f} ± {result['return_std']:.3f}")
+
+
+def load_yaml(path: str) -> dict[str, Any]:
+    import yaml
+
+    p = Path(path)
+    if not p.exists():
+        raise VacoError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
+    except yaml.YAMLError as exc:
+        raise VacoError(
+            f"{path}: not valid YAML ({exc.__class__.__name__}); fix the syntax"
+        ) from exc
+    if not isinstance(data, dict):
+        raise VacoError(f"{path}: expected a mapping of settings at the top level")
+    return data
+
+
+def parse_sets(items: Sequence[str]) -> dict[str, str]:
+    out = {}
+    for text in items:
+        if "=" not in text:
+            raise VacoError(f"--set takes FIELD=VALUE, got {text!r}")
+        key, value = text.split("=", 1)
+        out[key.strip()] = value.strip()
+    return out
+
+
+@dataclass
+class Train:
+    """Train an algorithm on a dataset, several seeds at once."""
+
+    run: Annotated[RunConfig, tyro.conf.arg(name="")] = field(default_factory=RunConfig)
+    set: Annotated[
+        tuple[str, ...], tyro.conf.UseAppendAction, tyro.conf.arg(metavar="FIELD=VALUE")
+    ] = ()
+    """Override an algorithm config field."""
+    config: str | None = None
+    """YAML file of run settings: keys as the flags, algorithm fields under ``options:``."""
+    out: str | None = None
+    """Run directory (default runs/ALGO-DATASET)."""
+    resume: str | None = None
+    """Continue the run in this directory from its last checkpoint. The stored settings are
+    kept; a flag that contradicts them is an error."""
+    list_options: Flag = False
+    """List the algorithm's config fields and exit."""
+    quiet: Flag = False
+    """No progress bar."""
+
+    def main(self) -> int:
+        from vaco.train import train
+
+        if self.list_options:
+            return list_options(self.run.algo)
+        config = RunConfig.from_dict(
+            {**self.run.to_dict(), "options": {**self.run.options, **parse_sets(self.set)}}
+        )
+        if self.resume:
+            result = train(config, self.resume, resume=True, progress_bar=not self.quiet)
+            _print_table(result)
+            return 0
+        out = self.out or f"runs/{config.algo}-{Path(config.dataset).stem.replace('/', '_')}"
+        result = train(config, out, progress_bar=not self.quiet)
+        _print_table(result)
+        print(f"artifacts: {out}")
+        return 0
+
+
+def list_options(algo: str) -> int:
+    from vaco.algos import ALGORITHMS
+    from vaco.algos.base import config_fields, type_name
+
+    if algo not in ALGORITHMS:
+        raise VacoError(f"unknown algorithm '{algo}'; choose one of {', '.join(ALGORITHMS)}")
+    spec = ALGORITHMS[algo]
+    print(f"{algo}: {spec.summary}  (set with --set FIELD=VALUE)")
+    for name, hint, default, help_text in config_fields(spec.config_cls):
+        shown = spec.preset.get(name, default)
+        print(f"  {name} ({type_name(hint)}, default {shown}): {help_text}")
     return 0
+
+
+@dataclass
+class Eval:
+    """Re-evaluate a saved run with its stored preprocessing."""
+
+    dir: tyro.conf.Positional[str]
+    """Run directory."""
+    episodes: int | None = None
+    """Episodes per seed (default: the run's eval_episodes)."""
+    seed: int | None = None
+    """Only this seed."""
+    json: Flag = False
+    """Print one JSON object."""
+
+    def main(self) -> int:
+        from vaco.run import evaluate_run
+
+        result = evaluate_run(self.dir, self.episodes, self.seed)
+        if self.json:
+            print(json.dumps(result))
+        else:
+            _print_table(result)
+        return 0
+
+
+@dataclass
+class Compare:
+    """Train several algorithms on one dataset and print a table (a stopped comparison
+    continues where it stopped)."""
+
+    algos: str = "bc,iql,vaco"
+    """Comma-separated algorithms."""
+    dataset: str = "projectile"
+    """Dataset: an hdf5 path, a Minari id or a built-in name."""
+    seeds: Seeds = (0, 1, 2)
+    """Seeds of every algorithm."""
+    steps: int = 5000
+    """Updates per phase."""
+    eval_episodes: int = 100
+    """Evaluation episodes per seed."""
+    out: str = "runs/compare"
+    """Directory for the runs, one per algorithm."""
+    quiet: Flag = False
+    """No progress bars."""
+
+    def main(self) -> int:
+        from vaco.sweep import compare
+
+        base = RunConfig(
+            dataset=self.dataset,
+            seeds=self.seeds,
+            steps=self.steps,
+            eval_episodes=self.eval_episodes,
+            tensorboard=False,
+        )
+        algos = [a for a in self.algos.split(",") if a]
+        rows = compare(algos, base, self.out, not self.quiet, lambda m: print(m, flush=True))
+        print()
+        print(
+            f"dataset {self.dataset}, seeds {','.join(map(str, self.seeds))}, {self.steps} updates "
+            f"per phase, {self.eval_episodes} evaluation episodes per seed; score = mean ± std "
+            "over seeds"
+        )
+        print(f"{'algorithm':<16} {'normalised score':>18} {'return':>18} {'updates/s/seed':>15}")
+        for r in rows:
+            score = f"{r['score_mean']:.2f} ± {r['score_std']:.2f}" if "score_mean" in r else "-"
+            ret = f"{r['return_mean']:.3f} ± {r['return_std']:.3f}" if "return_mean" in r else "-"
+            print(f"{r['algo']:<16} {score:>18} {ret:>18} {r['updates_per_s_per_seed']:>15.0f}")
+        print(f"artifacts: {self.out}/<algorithm>/ (result.json, curves.png, metrics.jsonl)")
+        return 0
+
+
+@dataclass
+class Info:
+    """Summarise a dataset."""
+
+    spec: tyro.conf.Positional[str]
+    """An hdf5 path, a Minari id, or a built-in name (projectile)."""
+    json: Flag = False
+    """Print one JSON object."""
+    no_download: Flag = False
+    """Never download Minari data."""
+    check: Flag = False
+    """Also run the sanity checks (next_observations continuity, distinct rows, actions
+    predictable from observations)."""
+
+    def main(self) -> int:
+        from vaco.data import load_dataset, reference_scores
+
+        dataset = load_dataset(self.spec, download=not self.no_download)
+        summary = dataset.summary()
+        ref = reference_scores(dataset.info)
+        if ref is not None:
+            summary["ref_min_score"], summary["ref_max_score"] = ref
+        if self.check:
+            from vaco.data.checks import sanity_report
+
+            summary.update({f"check_{k}": v for k, v in sanity_report(dataset).items()})
+        if self.json:
+            print(json.dumps(summary))
+            return 0
+        width = max(len(k) for k in summary)
+        for key, value in summary.items():
+            shown = f"{value:.4f}" if isinstance(value, float) else value
+            print(f"{key:<{width}}  {shown}")
+        return 0
+
+
+@dataclass
+class Record:
+    """Record a D4RL-layout dataset in a Gymnasium environment."""
+
+    env_id: tyro.conf.Positional[str]
+    """Gymnasium id with a Box action space (Hopper-v5), or a zoo tier
+    (hopper-medium-replay-v5) to rebuild offline from the shipped policies."""
+    tiers: str = "random"
+    """Comma-separated tiers (random, D4RL's SAC tiers, or a name for --policy)."""
+    policy: str | None = None
+    """A vaco-exported policy_seedN.npz to record."""
+    size: int | None = None
+    """Transitions per tier (default 100000; from the zoo, D4RL's sizes)."""
+    seed: int = 0
+    """Recording seed."""
+    reference_episodes: int = 100
+    """Episodes for the random reference score (0 skips)."""
+    sac_steps: int = 1_000_000
+    """SAC training steps for the behaviour policies (D4RL's 1M)."""
+    sac_hidden: int = 256
+    """SAC hidden units."""
+    out: str = "datasets"
+    """Output directory."""
+    no_minari: Flag = False
+    """Do not also store a Minari dataset."""
+    resume: Flag = False
+    """Continue the SAC run in OUT/behaviour."""
+
+    def main(self) -> int:
+        from vaco.data import write_hdf5, zoo
+        from vaco.data.record import record_tier
+
+        if self.size is not None and self.size < 1:
+            raise VacoError(f"--size must be positive (got {self.size})")
+        out = Path(self.out)
+        tiers = [t for t in self.tiers.split(",") if t]
+        size = self.size or 100_000
+        env_id = self.env_id
+        zoo_name = zoo.parse_name(env_id)
+        if zoo_name is not None:
+            env_id, tier = zoo_name
+            datasets = {tier: zoo.rebuild(env_id, tier, self.size, self.seed)}
+        elif self.policy is not None or tiers == ["random"]:
+            datasets = {
+                t: record_tier(env_id, t, size, self.seed, self.policy, self.reference_episodes)
+                for t in tiers
+            }
+        else:
+            from vaco.behaviour.sac import SACConfig
+
+            datasets = zoo.record_sac_tiers(
+                env_id,
+                tiers,
+                size,
+                self.seed,
+                self.sac_steps,
+                out,
+                self.reference_episodes,
+                SACConfig.for_steps(self.sac_steps, self.sac_hidden),
+                resume=self.resume,
+            )
+        for tier, dataset in datasets.items():
+            path = write_hdf5(dataset, out / f"{env_id.replace('/', '_')}-{tier}.hdf5")
+            if not self.no_minari and importlib.util.find_spec("minari") is not None:
+                from vaco.data.minari_io import minari_id, write_minari
+
+                print(f"Minari dataset {write_minari(dataset, minari_id(env_id, tier))}")
+            s = dataset.summary()
+            print(
+                f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, return mean "
+                f"{s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
+            )
+            _print_check(dataset)
+        return 0
 
 
 def _print_check(dataset: Any) -> None:
@@ -106,151 +322,152 @@ def _print_check(dataset: Any) -> None:
         )
 
 
-def _cmd_zoo_train(args: argparse.Namespace) -> int:
-    from pathlib import Path
+@dataclass
+class ZooTrain:
+    """Train SAC with snapshots and checkpoints (resumable), for a zoo entry."""
 
-    from vaco.behaviour.sac import SACConfig, train_sac
+    env_id: tyro.conf.Positional[str]
+    """Gymnasium id, e.g. Hopper-v5."""
+    out: str
+    """Training directory."""
+    steps: int = 1_000_000
+    """Environment steps."""
+    seed: int = 0
+    """Training seed."""
+    resume: Flag = False
+    """Continue from OUT/checkpoint.npz."""
+    sac_hidden: int = 256
+    """SAC hidden units."""
 
-    config = SACConfig(hidden=args.sac_hidden)
-    snapshots, _ = train_sac(
-        args.env_id, args.steps, Path(args.out), args.seed, config, args.resume, print
-    )
-    print(f"{args.out}: {len(snapshots)} snapshots; last return {snapshots[-1].eval_return:.1f}")
-    return 0
+    def main(self) -> int:
+        from vaco.behaviour.sac import SACConfig, train_sac
 
-
-def _cmd_zoo_build(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from vaco.data import zoo
-
-    into = Path(args.into) if args.into else zoo.ZOO_DIR
-    path = zoo.build_entry(args.env_id, Path(args.run), into, args.upto)
-    print(f"zoo entry written to {path}")
-    return 0
-
-
-def _cmd_zoo_list(args: argparse.Namespace) -> int:
-    from vaco.data import zoo
-
-    print(
-        f"{'environment':<16}{'SAC steps':>10}{'random':>10}{'medium':>10}{'expert':>10}"
-        f"{'D4RL max':>10}{'expert/max':>11}  commit"
-    )
-    for env_id, m in zoo.entries().items():
-        ref = m["d4rl_ref_max_score"]
-        ratio = f"{m['expert']['return'] / ref:.0%}" if ref else "-"
-        print(
-            f"{env_id:<16}{m['sac_steps']:>10}{m['random']['return']:>10.1f}"
-            f"{m['medium']['return']:>10.1f}{m['expert']['return']:>10.1f}"
-            f"{ref if ref is not None else '-':>10}{ratio:>11}  {m['commit'][:10]}"
+        if self.steps < 1:
+            raise VacoError(f"--steps must be positive (got {self.steps})")
+        config = SACConfig.for_steps(self.steps, self.sac_hidden)
+        snapshots, _ = train_sac(
+            self.env_id, self.steps, Path(self.out), self.seed, config, self.resume, print
         )
-    return 0
+        print(
+            f"{self.out}: {len(snapshots)} snapshots; last return {snapshots[-1].eval_return:.1f}"
+        )
+        return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="vaco", description="Offline RL with VACO and baselines.")
-    commands = parser.add_subparsers(dest="command", required=True)
+@dataclass
+class ZooBuild:
+    """Pick medium and expert from a training run and write its zoo entry."""
 
-    data = commands.add_parser("data", help="inspect and record datasets")
-    data_cmds = data.add_subparsers(dest="data_command", required=True)
-    info = data_cmds.add_parser("info", help="summarise a dataset")
-    info.add_argument("spec", help="an hdf5 path, a Minari id, or a built-in name (projectile)")
-    info.add_argument("--json", action="store_true", help="print one JSON object")
-    info.add_argument("--no-download", action="store_true", help="never download Minari data")
-    info.add_argument(
-        "--check",
-        action="store_true",
-        help="also run the sanity checks (next_observations continuity, distinct rows, "
-        "actions predictable from observations)",
-    )
-    info.set_defaults(func=_cmd_data_info)
-    record = data_cmds.add_parser(
-        "record", help="record a D4RL-layout dataset in a Gymnasium environment"
-    )
-    record.add_argument(
-        "env_id",
-        help="Gymnasium id with a Box action space (Hopper-v5), or a zoo tier "
-        "(hopper-medium-replay-v5) to rebuild offline from the shipped policies",
-    )
-    record.add_argument(
-        "--tiers", default="random", help="comma-separated tiers (random, or a name for --policy)"
-    )
-    record.add_argument("--policy", default=None, help="a vaco-exported policy_seedN.npz to record")
-    record.add_argument(
-        "--size",
-        type=int,
-        default=None,
-        help="transitions per tier (default 100000; from the zoo, D4RL's sizes)",
-    )
-    record.add_argument("--seed", type=int, default=0, help="recording seed")
-    record.add_argument(
-        "--reference-episodes",
-        dest="reference_episodes",
-        type=int,
-        default=100,
-        help="episodes for the random reference score (default 100; 0 skips)",
-    )
-    record.add_argument(
-        "--sac-steps",
-        dest="sac_steps",
-        type=int,
-        default=1_000_000,
-        help="SAC training steps for the behaviour policies (default 1M, as D4RL)",
-    )
-    record.add_argument(
-        "--sac-hidden", dest="sac_hidden", type=int, default=256, help="SAC hidden units"
-    )
-    record.add_argument("--out", default="datasets", help="output directory (default datasets/)")
-    record.add_argument(
-        "--no-minari", action="store_true", help="do not also store a Minari dataset"
-    )
-    record.add_argument(
-        "--resume", action="store_true", help="continue the SAC run in OUT/behaviour"
-    )
-    record.set_defaults(func=_cmd_data_record)
+    env_id: tyro.conf.Positional[str]
+    """The run's Gymnasium id."""
+    run: tyro.conf.Positional[str]
+    """The training directory of vaco data zoo train."""
+    upto: int | None = None
+    """Use snapshots up to this step."""
+    into: str | None = None
+    """Zoo folder (default: vaco's own)."""
 
-    zoo = data_cmds.add_parser("zoo", help="the shipped behaviour policies (SAC snapshots)")
-    zoo_cmds = zoo.add_subparsers(dest="zoo_command", required=True)
-    zoo_train = zoo_cmds.add_parser(
-        "train", help="train SAC with snapshots and checkpoints (resumable), for a zoo entry"
-    )
-    zoo_train.add_argument("env_id", help="Gymnasium id, e.g. Hopper-v5")
-    zoo_train.add_argument("--steps", type=int, default=1_000_000, help="environment steps")
-    zoo_train.add_argument("--seed", type=int, default=0, help="training seed")
-    zoo_train.add_argument("--out", required=True, help="training directory")
-    zoo_train.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.npz")
-    zoo_train.add_argument(
-        "--sac-hidden", dest="sac_hidden", type=int, default=256, help="SAC hidden units"
-    )
-    zoo_train.set_defaults(func=_cmd_zoo_train)
-    zoo_build = zoo_cmds.add_parser(
-        "build", help="pick medium and expert from a training run and write its zoo entry"
-    )
-    zoo_build.add_argument("env_id", help="the run's Gymnasium id")
-    zoo_build.add_argument("run", help="the training directory of vaco data zoo train")
-    zoo_build.add_argument("--upto", type=int, default=None, help="use snapshots up to this step")
-    zoo_build.add_argument("--into", default=None, help="zoo folder (default: vaco's own)")
-    zoo_build.set_defaults(func=_cmd_zoo_build)
-    zoo_list = zoo_cmds.add_parser("list", help="the shipped behaviour policies and their returns")
-    zoo_list.set_defaults(func=_cmd_zoo_list)
+    def main(self) -> int:
+        from vaco.data import zoo
 
-    from vaco import runner_cli
+        into = Path(self.into) if self.into else zoo.ZOO_DIR
+        path = zoo.build_entry(self.env_id, Path(self.run), into, self.upto)
+        print(f"zoo entry written to {path}")
+        return 0
 
-    runner_cli.add_commands(commands)
-    return parser
+
+@dataclass
+class ZooList:
+    """The shipped behaviour policies and their returns."""
+
+    def main(self) -> int:
+        from vaco.data import zoo
+
+        print(
+            f"{'environment':<16}{'SAC steps':>10}{'random':>10}{'medium':>10}{'expert':>10}"
+            f"{'D4RL max':>10}{'expert/max':>11}  commit"
+        )
+        for env_id, m in zoo.entries().items():
+            ref = m["d4rl_ref_max_score"]
+            ratio = f"{m['expert']['return'] / ref:.0%}" if ref else "-"
+            print(
+                f"{env_id:<16}{m['sac_steps']:>10}{m['random']['return']:>10.1f}"
+                f"{m['medium']['return']:>10.1f}{m['expert']['return']:>10.1f}"
+                f"{ref if ref is not None else '-':>10}{ratio:>11}  {m['commit'][:10]}"
+            )
+        return 0
+
+
+def sub(cls: type, name: str, default: Any = None) -> Any:
+    if default is None:
+        return Annotated[cls, tyro.conf.subcommand(name)]
+    return Annotated[cls, tyro.conf.subcommand(name, default=default)]
+
+
+@dataclass
+class Zoo:
+    """The shipped behaviour policies (SAC snapshots)."""
+
+    command: sub(ZooTrain, "train") | sub(ZooBuild, "build") | sub(ZooList, "list")  # type: ignore[valid-type]
+
+    def main(self) -> int:
+        return int(self.command.main())
+
+
+@dataclass
+class Data:
+    """Inspect and record datasets."""
+
+    command: sub(Info, "info") | sub(Record, "record") | sub(Zoo, "zoo")  # type: ignore[valid-type]
+
+    def main(self) -> int:
+        return int(self.command.main())
+
+
+def train_defaults(argv: Sequence[str]) -> Train:
+    """What ``vaco train`` starts from before its flags: the stored run with ``--resume``, the
+    YAML file with ``--config``, else `RunConfig`'s defaults."""
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--config")
+    pre.add_argument("--resume")
+    known, _ = pre.parse_known_args(list(argv))
+    if known.resume:
+        from vaco.run import RunDir, stored_config
+
+        run_dir = RunDir(Path(known.resume))
+        if not run_dir.config.exists():
+            raise VacoError(
+                f"{known.resume}: no run to resume (config.yaml missing); start it with --out {known.resume}"
+            )
+        return Train(run=stored_config(run_dir))
+    if known.config:
+        return Train(run=RunConfig.from_dict(load_yaml(known.config)))
+    return Train()
+
+
+def command_type(train: Train) -> Any:
+    return (
+        sub(Train, "train", train) | sub(Eval, "eval") | sub(Compare, "compare") | sub(Data, "data")
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from vaco.errors import VacoError
-
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    args = list(sys.argv[1:] if argv is None else argv)
     try:
-        return int(args.func(args))
+        train = train_defaults(args) if args[:1] == ["train"] else Train()
+        command = tyro.cli(
+            command_type(train),
+            args=args,
+            prog="vaco",
+            description="Offline RL with VACO and baselines.",
+            config=(tyro.conf.OmitSubcommandPrefixes, tyro.conf.OmitArgPrefixes),
+        )
+        return int(command.main())
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)
         return 2
+    except SystemExit as exc:  # tyro's own parse errors and --help
+        return exc.code if isinstance(exc.code, int) else 2
     except KeyboardInterrupt:
         print("vaco: interrupted", file=sys.stderr)
         return 130
