@@ -204,6 +204,67 @@ def test_every_update_is_pure_and_finite(name: str) -> None:
     assert action.shape == (8, 2) and float(jnp.max(jnp.abs(action))) <= 1.0
 
 
+def _leaves_changed(before: object, after: object) -> bool:
+    diff = jax.tree_util.tree_map(lambda a, b: not bool(jnp.array_equal(a, b)), before, after)
+    return any(jax.tree_util.tree_leaves(diff))
+
+
+@pytest.mark.parametrize("name", list(ALGORITHMS))
+def test_every_phase_learns_on_a_repeated_batch(name: str) -> None:
+    """A no-op update would pass the purity test; here each phase must move the networks it
+    trains and lower its own loss on one batch seen 40 times."""
+    algo = make_algorithm(name, 3, 2, {"hidden": "16", "batch_size": "8"})
+    state = algo.init(jax.random.PRNGKey(0))
+    obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
+    batch = Batch(obs, jnp.tanh(obs[:, :2]), obs[:, 2], obs, jnp.zeros(8))
+    for phase in algo.phases(40):
+        update = jax.jit(phase.update)
+        start = state
+        losses = []
+        for i in range(40):
+            state, metrics = update(state, batch, jax.random.PRNGKey(i))
+            loss = next(k for k in ("bc_loss", "critic_loss", "weighted_bc_loss") if k in metrics)
+            losses.append(float(metrics[loss]))
+        assert np.mean(losses[-5:]) < 0.9 * np.mean(losses[:5]), (phase.name, loss, losses)
+        # policy phases move the policy (and VACO's meta network); value phases and the
+        # single-phase critics' algorithms move the critic
+        if phase.evaluates:
+            assert _leaves_changed(start.policy.params, state.policy.params), phase.name
+        if hasattr(state, "meta") and phase.evaluates:
+            assert _leaves_changed(start.meta.params, state.meta.params), phase.name
+        if hasattr(state, "critic") and (not phase.evaluates or phase.name in ("train", "joint")):
+            assert _leaves_changed(start.critic, state.critic), phase.name
+
+
+def test_virtual_step_and_outer_objective_by_hand() -> None:
+    """A linear policy ``pi(s) = s w`` on two samples, worked out on paper.
+
+    pred = (0.5, 1.0), residual = pred - a = (0.5, 0.0), weights (1, 3):
+    J_BC^w = (1 * 0.25 + 3 * 0) / 2 = 0.125; dJ/dw = (2 / 2) * (1 * 1 * 0.5 + 3 * 2 * 0) = 0.5;
+    w' = 0.5 - 0.1 * 0.5 = 0.45. Outer: actions (0.45, 0.9) on Q(s, a) = -(a - 1)^2, so
+    Q = (-0.3025, -0.01), mean -0.15625, and J = 0.15625 / q_scale (0.5) = 0.3125.
+    """
+    obs = jnp.array([[1.0], [2.0]])
+    batch = Batch(obs, jnp.array([[0.0], [1.0]]), jnp.zeros(2), obs, jnp.zeros(2))
+
+    def policy_apply(params: dict[str, jax.Array], s: jax.Array) -> jax.Array:
+        return s @ params["w"]
+
+    weights = jnp.array([1.0, 3.0])
+    phi = {"w": jnp.array([[0.5]])}
+    assert float(weighted_bc_loss(policy_apply(phi, obs), batch.actions, weights)) == 0.125
+    phi_prime = virtual_step(policy_apply, phi, batch, weights, 0.1)
+    assert float(phi_prime["w"][0, 0]) == pytest.approx(0.45, abs=1e-7)
+
+    def q_fn(s: jax.Array, a: jax.Array) -> jax.Array:
+        return -((a[:, 0] - 1.0) ** 2)
+
+    problem = OuterProblem(
+        lambda alpha: weights, policy_apply, q_fn, batch, obs, jnp.asarray(0.5), 0.1
+    )
+    assert float(outer_objective(problem, phi_prime)) == pytest.approx(0.3125, abs=1e-6)
+
+
 def test_bounded_meta_output_and_meta_step_counts() -> None:
     x = 10.0 * jax.random.normal(jax.random.PRNGKey(0), (64, 5))
     meta = MetaScorer((16, 16), "bounded", 20.0)
@@ -217,10 +278,10 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
         algo = make_algorithm("vaco", 3, 2, {"hidden": "16", "batch_size": "8", **options})
         state = algo.init(jax.random.PRNGKey(0))
         bilevel = algo.phases(steps)[1]
-        history = [state["meta"].params]
+        history = [state.meta.params]
         for _ in range(steps):
             state, _ = bilevel.update(state, batch, jax.random.PRNGKey(2))
-            history.append(state["meta"].params)
+            history.append(state.meta.params)
         return history
 
     def same(a: object, b: object) -> bool:

@@ -13,7 +13,8 @@ import pytest
 
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
-from vaco.train import RunConfig, train
+from vaco.run import RunConfig
+from vaco.train import train
 
 SMALL = {"hidden": "64"}
 SEEDS = (0, 1, 2)
@@ -32,7 +33,7 @@ def fraction_of_optimum(run_dir: Path, seed: int) -> float:
 def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
     root = tmp_path_factory.mktemp("projectile")
     fractions = {}
-    for algo in ("bc", "iql", "vaco"):
+    for algo in ("bc", "iql", "vaco", "td3", "td3bc"):
         run = RunConfig(
             algo=algo,
             seeds=SEEDS,
@@ -55,6 +56,16 @@ def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, li
     assert iql > bc + 0.02
     assert vaco > bc + 0.02
     assert min(projectile_runs["vaco"]) > max(projectile_runs["bc"])
+
+
+@pytest.mark.slow
+def test_td3_and_td3bc_beat_bc_on_projectile(projectile_runs: dict[str, list[float]]) -> None:
+    # both maximise the learned Q over a 1-D action the data covers well; TD3+BC's BC term
+    # holds it nearer the data (measured: 0.986-0.999 of the optimum against BC's < 0.97)
+    bc = max(projectile_runs["bc"])
+    for algo in ("td3", "td3bc"):
+        print(algo, projectile_runs[algo], "bc", projectile_runs["bc"])
+        assert min(projectile_runs[algo]) > bc + 0.01, algo
 
 
 @pytest.mark.slow

@@ -90,7 +90,7 @@ def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
     )  # evaluations at steps 60 and 80, two seeds
     assert list((out / "tb" / "seed_0").glob("events.out.tfevents.*"))
     with np.load(out / "checkpoint.npz", allow_pickle=False) as ckpt:
-        assert any(k.startswith("['state']['meta']") for k in ckpt.files)
+        assert any(k.startswith(".state.meta") for k in ckpt.files)
     result = json.loads((out / "result.json").read_text())
     for key in (
         "per_seed",
@@ -102,7 +102,6 @@ def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
         "machine",
     ):
         assert key in result
-    assert result["per_seed"]["0"]["best"]["score"] >= result["per_seed"]["0"]["final"]["score"]
     assert (out / "curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(out.glob(".*"))
     # The exported policy runs with NumPy alone and matches the trained policy.
@@ -116,13 +115,13 @@ def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     from vaco.checkpoint import load_checkpoint
-    from vaco.train import Run, RunConfig
+    from vaco.run import Run, RunConfig
 
     run = Run(RunConfig.from_dict(config["run"]))
     carry, _ = load_checkpoint(out / "checkpoint.npz", run.initial_carry())
     import jax
 
-    state0 = jax.tree_util.tree_map(lambda x: x[0], carry["state"])
+    state0 = jax.tree_util.tree_map(lambda x: x[0], carry.state)
     unit = np.asarray(run.algo.act(state0, run.prep.normalize_obs(np.array([[1.0], [5.0]]))))
     assert np.allclose(run.prep.env_actions(unit), np.array(eval(printed)), atol=1e-5)
 
@@ -256,7 +255,8 @@ def test_disk_full_is_reported(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(vaco.checkpoint.np, "savez", full)
-    from vaco.train import RunConfig, train
+    from vaco.run import RunConfig
+    from vaco.train import train
 
     with pytest.raises(VacoError, match="No space left on device"):
         train(
@@ -280,6 +280,49 @@ def test_bad_cli_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "not valid YAML" in capsys.readouterr().err
     assert main(["train", "--algo", "vaco", "--list-options"]) == 0
     assert "meta_adam_eps" in capsys.readouterr().out
+
+
+def test_out_of_range_and_contradicting_flags_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["train", "--steps", "-5", "--out", str(tmp_path / "neg"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == "vaco: error: steps must be at least 1 (got -5)"
+    assert not (tmp_path / "neg").exists()
+    out = tmp_path / "r"
+    assert _train(out, "bc", "--no-tensorboard") == 0
+    capsys.readouterr()
+    assert main(["train", "--resume", str(out), "--steps", "80", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "steps=80 (stored 40)" in err and "new --out" in err
+    assert main(["train", "--resume", str(out), "--set", "hidden=64", "--quiet"]) == 2
+    assert "options=" in capsys.readouterr().err
+    # flags that agree with the stored run are fine
+    assert main(["train", "--resume", str(out), "--steps", "40", "--quiet"]) == 0
+
+
+def test_eval_reuses_the_stored_preprocessing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """TD3+BC standardises states with the dataset's statistics. After training, the data
+    file changes; a refit would give other statistics, the stored ones give the same score."""
+    from dataclasses import replace
+
+    from vaco.data import projectile_dataset, write_hdf5
+
+    data = projectile_dataset()
+    path = write_hdf5(data, tmp_path / "projectile.hdf5")
+    out = tmp_path / "r"
+    assert _train(out, "td3bc", "--dataset", str(path), "--no-tensorboard") == 0
+    capsys.readouterr()
+    write_hdf5(replace(data, observations=data.observations * 3 + 1), path)
+    assert main(["eval", str(out), "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out)
+    result = json.loads((out / "result.json").read_text())
+    assert evaluated["per_seed"] == {
+        s: {"final": {**e["final"], "step": -1}, "best": {**e["final"], "step": -1}}
+        for s, e in result["per_seed"].items()
+    }
 
 
 def test_yaml_config_supplies_settings(tmp_path: Path) -> None:

@@ -174,3 +174,32 @@ def test_rebuild_from_the_shipped_zoo_is_byte_identical(
     assert _sha(tmp_path / "c" / "Hopper-v5-medium-expert.hdf5") != _sha(a)
     episodes = list(minari.load_dataset("vaco/hopper/medium-expert-v0").iterate_episodes())
     assert sum(len(e.rewards) for e in episodes) == 600
+
+
+def test_sac_log_probability_by_hand() -> None:
+    """``log pi(a|s)`` of the squashed Gaussian against the textbook density in float64, with
+    the tanh correction written as ``2 (log 2 - u - softplus(-2u))`` (so not the code's own
+    ``log(1 - tanh(u)^2 + 1e-6)``)."""
+    import jax
+    import jax.numpy as jnp
+
+    from vaco.behaviour.sac import sample_action
+
+    mean = jnp.array([[0.3, -1.2], [0.0, 0.5]])
+    log_std = jnp.array([[-0.5, 0.2], [-1.0, 0.0]])
+    key = jax.random.PRNGKey(3)
+    a, logp = sample_action(mean, log_std, key)
+    eps = np.asarray(jax.random.normal(key, mean.shape), np.float64)
+    m, ls = np.asarray(mean, np.float64), np.asarray(log_std, np.float64)
+    u = m + np.exp(ls) * eps
+    gaussian = np.sum(-0.5 * eps**2 - ls - 0.5 * np.log(2 * np.pi), axis=-1)
+    correction = np.sum(2 * (np.log(2) - u - np.logaddexp(0, -2 * u)), axis=-1)
+    assert np.allclose(np.asarray(a), np.tanh(u), atol=1e-6)
+    assert np.allclose(np.asarray(logp), gaussian - correction, atol=1e-4)
+
+
+def test_record_and_zoo_train_build_the_same_sac_config() -> None:
+    config = SACConfig.for_steps(1_000_000, hidden=64)
+    assert (config.learning_starts, config.snapshot_every, config.hidden) == (5000, 10_000, 64)
+    short = SACConfig.for_steps(2000)
+    assert (short.learning_starts, short.snapshot_every) == (1000, 100)
