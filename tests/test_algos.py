@@ -180,7 +180,7 @@ def test_configs_and_overrides() -> None:
     with pytest.raises(VacoError, match="not a valid float"):
         make_config("vaco", {"meta_lr": "fast"})
     with pytest.raises(VacoError, match="unknown algorithm"):
-        make_config("cql")
+        make_config("nope")
     with pytest.raises(VacoError, match="at least one input"):
         make_algorithm(
             "vaco", 3, 2, {"meta_use_state": False, "meta_use_action": False, "meta_use_q": False}
@@ -223,7 +223,8 @@ def test_every_phase_learns_on_a_repeated_batch(name: str) -> None:
         losses = []
         for i in range(40):
             state, metrics = update(state, batch, jax.random.PRNGKey(i))
-            loss = next(k for k in ("bc_loss", "critic_loss", "weighted_bc_loss") if k in metrics)
+            names = ("bc_loss", "td_loss", "critic_loss", "weighted_bc_loss")
+            loss = next(k for k in names if k in metrics)
             losses.append(float(metrics[loss]))
         assert np.mean(losses[-5:]) < 0.9 * np.mean(losses[:5]), (phase.name, loss, losses)
         # policy phases move the policy (and VACO's meta network); value phases and the

@@ -33,14 +33,14 @@ def fraction_of_optimum(run_dir: Path, seed: int) -> float:
 def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
     root = tmp_path_factory.mktemp("projectile")
     fractions = {}
-    for algo in ("bc", "iql", "vaco", "td3", "td3bc"):
+    for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql"):
         run = RunConfig(
             algo=algo,
             seeds=SEEDS,
             steps=2000,
             chunk=1000,
             eval_episodes=100,
-            options=dict(SMALL),
+            options={**SMALL, **({"n_layers": "3"} if algo == "cql" else {})},
             tensorboard=False,
         )
         train(run, root / algo, progress_bar=False)
@@ -59,11 +59,13 @@ def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, li
 
 
 @pytest.mark.slow
-def test_td3_and_td3bc_beat_bc_on_projectile(projectile_runs: dict[str, list[float]]) -> None:
-    # both maximise the learned Q over a 1-D action the data covers well; TD3+BC's BC term
-    # holds it nearer the data (measured: 0.986-0.999 of the optimum against BC's < 0.97)
+def test_q_maximising_baselines_beat_bc_on_projectile(
+    projectile_runs: dict[str, list[float]],
+) -> None:
+    # TD3, TD3+BC and CQL maximise the learned Q over a 1-D action the data covers well
+    # (measured: 0.986-0.999 of the optimum against BC's 0.959-0.970)
     bc = max(projectile_runs["bc"])
-    for algo in ("td3", "td3bc"):
+    for algo in ("td3", "td3bc", "cql"):
         print(algo, projectile_runs[algo], "bc", projectile_runs["bc"])
         assert min(projectile_runs[algo]) > bc + 0.01, algo
 

@@ -78,6 +78,35 @@ class MetaScorer(nn.Module):
         return nn.softplus(logits)
 
 
+LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
+
+
+class GaussianPolicy(nn.Module):
+    """tanh-squashed Gaussian; one MLP whose outputs are ``(mean, log_std)``. Its first
+    ``act_dim`` outputs are the mean, so the deterministic policy is ``tanh(mean)``."""
+
+    hidden: tuple[int, ...]
+    act_dim: int
+
+    @nn.compact
+    def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
+        out = MLP(self.hidden, 2 * self.act_dim)(obs)
+        mean, log_std = out[..., : self.act_dim], out[..., self.act_dim :]
+        return mean, jnp.clip(log_std, LOG_STD_MIN, LOG_STD_MAX)
+
+
+def sample_action(
+    mean: jax.Array, log_std: jax.Array, key: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """A squashed sample and its log-probability (with the tanh correction)."""
+    std = jnp.exp(log_std)
+    u = mean + std * jax.random.normal(key, mean.shape)
+    logp = jnp.sum(-0.5 * ((u - mean) / std) ** 2 - log_std - 0.5 * jnp.log(2 * jnp.pi), axis=-1)
+    a = jnp.tanh(u)
+    logp -= jnp.sum(jnp.log(1.0 - a**2 + 1e-6), axis=-1)
+    return a, logp
+
+
 def hidden_sizes(width: int, n_layers: int) -> tuple[int, ...]:
     """Hidden widths of an MLP with ``n_layers`` linear layers in all."""
     return (width,) * (n_layers - 1)

@@ -351,6 +351,7 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
             np.asarray(prep.obs_std),
             np.asarray(prep.action_low),
             np.asarray(prep.action_high),
+            getattr(run.algo, "log_std_bounds", None),
         )
     write_json(out.result, result)
     from vaco.analysis.plots import plot_run

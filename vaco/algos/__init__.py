@@ -10,6 +10,7 @@ from typing import Any, NamedTuple
 
 from vaco.algos.base import Algorithm, CommonConfig, Phase, config_fields
 from vaco.algos.bc import BC, BCConfig
+from vaco.algos.cql import CQL, CQLConfig
 from vaco.algos.iql import IQL, IQLConfig
 from vaco.algos.td3 import TD3, TD3BC, TD3BCConfig, TD3Config
 from vaco.algos.vaco import VACO, VACOConfig
@@ -29,6 +30,7 @@ ALGORITHMS: dict[str, Spec] = {
     "td3": Spec(TD3, TD3Config, {}, "offline TD3, no behaviour term"),
     "td3bc": Spec(TD3BC, TD3BCConfig, {}, "TD3+BC (alpha 2.5)"),
     "iql": Spec(IQL, IQLConfig, {}, "IQL with AWR policy extraction"),
+    "cql": Spec(CQL, CQLConfig, {}, "CQL(H) on SAC, the CQL paper's locomotion settings"),
     "bc-value": Spec(
         WeightedBC,
         WeightedBCConfig,

@@ -30,7 +30,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import flax.linen as nn
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -40,36 +39,8 @@ from vaco.data.dataset import TRANSITION_KEYS
 from vaco.data.sampling import Batch
 from vaco.evaluate import env_sizes, evaluate, make_env
 from vaco.export import export_policy
-from vaco.nets import MLP, TwinQ, hidden_sizes
+from vaco.nets import LOG_STD_MAX, LOG_STD_MIN, GaussianPolicy, TwinQ, hidden_sizes, sample_action
 from vaco.seeding import Stream, reset_seed
-
-LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
-
-
-class GaussianPolicy(nn.Module):
-    """tanh-squashed Gaussian; one MLP whose outputs are ``(mean, log_std)``. Its first
-    ``act_dim`` outputs are the mean, so the deterministic policy is ``tanh(mean)``."""
-
-    hidden: tuple[int, ...]
-    act_dim: int
-
-    @nn.compact
-    def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
-        out = MLP(self.hidden, 2 * self.act_dim)(obs)
-        mean, log_std = out[..., : self.act_dim], out[..., self.act_dim :]
-        return mean, jnp.clip(log_std, LOG_STD_MIN, LOG_STD_MAX)
-
-
-def sample_action(
-    mean: jax.Array, log_std: jax.Array, key: jax.Array
-) -> tuple[jax.Array, jax.Array]:
-    """A squashed sample and its log-probability (with the tanh correction)."""
-    std = jnp.exp(log_std)
-    u = mean + std * jax.random.normal(key, mean.shape)
-    logp = jnp.sum(-0.5 * ((u - mean) / std) ** 2 - log_std - 0.5 * jnp.log(2 * jnp.pi), axis=-1)
-    a = jnp.tanh(u)
-    logp -= jnp.sum(jnp.log(1.0 - a**2 + 1e-6), axis=-1)
-    return a, logp
 
 
 @dataclass(frozen=True)
