@@ -1,9 +1,10 @@
-"""Entry point of one worker process of `vaco.parallel`: ``python -m vaco._worker DIR CORE``.
+"""Entry point of one worker process: ``python -m vaco._worker [--cell] DIR CORE``.
 
 It pins itself to its core (unless CORE is -1) and asks to die with its parent before JAX is
 imported, so XLA sizes its thread pool for one core and a killed run leaves no stray
-writers. It runs the training loop over its seeds in DIR, resuming from DIR's checkpoint if
-there is one, and marks DIR done.
+writers. As a worker of `vaco.parallel` it runs the training loop over its seeds in DIR,
+resuming from DIR's checkpoint if there is one, and marks DIR done. With ``--cell`` it trains
+(or resumes) one sweep cell (`vaco.sweep.run_cell`).
 """
 
 from __future__ import annotations
@@ -24,8 +25,12 @@ def _pin(core: int) -> None:
 
 
 def main(argv: list[str]) -> int:
+    cell = argv[:1] == ["--cell"]
+    argv = argv[1:] if cell else argv
     wdir, core = Path(argv[0]), int(argv[1])
     _pin(core)
+    if cell:
+        return _cell(wdir)
     import yaml
 
     from vaco.data import Preprocessing
@@ -42,6 +47,18 @@ def main(argv: list[str]) -> int:
         run = Run(RunConfig.from_dict(spec["run"]), Preprocessing.from_dict(spec["preprocessing"]))
         train_loop(run, out, resume=out.checkpoint.exists(), progress_bar=False)
         write_text(out.done, "done\n")
+    except VacoError as exc:
+        print(f"vaco: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _cell(directory: Path) -> int:
+    from vaco.errors import VacoError
+    from vaco.sweep import run_cell
+
+    try:
+        run_cell(directory)
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)
         return 2

@@ -195,6 +195,45 @@ class Compare:
 
 
 @dataclass
+class Sweep:
+    """Run a grid of algorithms x datasets x seeds x overrides from a YAML config (see
+    configs/): locally, one single-threaded process per core, or on Ray. Finished cells are
+    skipped and killed ones resume, so a stopped sweep can be started again."""
+
+    config: tyro.conf.Positional[str]
+    """The sweep's YAML file."""
+    out: str | None = None
+    """Output directory (default: the config's out, else runs/sweeps/NAME)."""
+    workers: int | None = None
+    """Cells side by side on this machine (default: one per core)."""
+    ray: str | None = None
+    """Run the cells as Ray tasks: auto (an existing cluster), local (start one here) or an
+    address."""
+    retries: int = 2
+    """How often a cell whose process died is started again (it resumes)."""
+    dry_run: Flag = False
+    """List the cells and exit."""
+    quiet: Flag = False
+    """No progress bar."""
+
+    def main(self) -> int:
+        from vaco.sweep import SweepConfig, run_sweep
+
+        sweep = SweepConfig.load(self.config)
+        if self.dry_run:
+            for cell in sweep.cells():
+                print(cell.key, cell.options)
+            return 0
+        report = run_sweep(
+            sweep, self.out, self.workers, self.ray, not self.quiet, max_retries=self.retries
+        )
+        print(f"{len(report['done'])} cells finished now; tables: vaco report {report['out']}")
+        if report["failed"]:
+            raise VacoError(f"{len(report['failed'])} cells failed: {', '.join(report['failed'])}")
+        return 0
+
+
+@dataclass
 class Info:
     """Summarise a dataset."""
 
@@ -447,7 +486,11 @@ def train_defaults(argv: Sequence[str]) -> Train:
 
 def command_type(train: Train) -> Any:
     return (
-        sub(Train, "train", train) | sub(Eval, "eval") | sub(Compare, "compare") | sub(Data, "data")
+        sub(Train, "train", train)
+        | sub(Eval, "eval")
+        | sub(Compare, "compare")
+        | sub(Sweep, "sweep")
+        | sub(Data, "data")
     )
 
 

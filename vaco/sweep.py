@@ -1,19 +1,210 @@
-"""Several runs as one job: `compare` trains algorithms side by side on one dataset.
+"""Several runs as one job: a sweep over algorithms x datasets x seeds x overrides, and
+`compare`, several algorithms side by side on one dataset.
 
-Each run lives in its own directory under ``out``; a finished run is read back instead of
-retrained, and an interrupted one resumes from its checkpoint, so a stopped comparison can
-be started again.
+A sweep config (YAML, see configs/) names the grid::
+
+    name: table1-v5-cpu
+    datasets: [datasets/Hopper-v5-medium-replay.hdf5]
+    algos: [bc, iql, {label: vaco-r5, algo: vaco, options: {weight_ratio: 5}}]
+    seeds: [0, 1, 2]
+    run: {steps: 20000, eval_every: 5000, eval_episodes: 10}   # any RunConfig field
+    options: {hidden: 256}            # for every algorithm that has the field
+    overrides: {lr-low: {lr: 1e-4}}   # optional: crossed with every algorithm
+
+Every cell is one seed of one algorithm on one dataset, trained into its own run directory
+``OUT/DATASET/LABEL/seedN`` by `run_cell`: one single-threaded process per cell, several
+side by side (one per core by default), or Ray tasks (`run_on_ray`) on a cluster. A finished
+cell (its result.json) is skipped; a cell whose process died resumes from its own
+checkpoint, so a resumed cell's numbers equal an uninterrupted one's. `vaco report OUT`
+turns the directory into tables and figures.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
+import subprocess
+import sys
+import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import yaml
+
+from vaco.errors import VacoError
+from vaco.io import write_text
 from vaco.run import RunConfig, RunDir
-from vaco.train import train
+
+CELL_FILE = "cell.yaml"
+"""A cell's description in its run directory: the sweep, label, dataset, seed and config."""
+SWEEP_FILE = "sweep.yaml"
+"""The sweep's config, copied into its output directory."""
+
+
+@dataclass(frozen=True)
+class AlgoEntry:
+    label: str
+    algo: str
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Cell:
+    dataset: str
+    label: str
+    algo: str
+    options: dict[str, Any]
+    seed: int
+
+    @property
+    def dataset_name(self) -> str:
+        return dataset_name(self.dataset)
+
+    @property
+    def key(self) -> str:
+        return f"{self.dataset_name}/{self.label}/seed{self.seed}"
+
+
+def dataset_name(spec: str) -> str:
+    """A dataset's short name: a file's stem, else the spec with ``/`` as ``_``."""
+    return Path(spec).stem if spec.endswith((".hdf5", ".h5")) else spec.replace("/", "_")
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    name: str
+    datasets: tuple[str, ...]
+    algos: tuple[AlgoEntry, ...]
+    seeds: tuple[int, ...]
+    run: dict[str, Any] = field(default_factory=dict)
+    """RunConfig fields shared by every cell."""
+    options: dict[str, Any] = field(default_factory=dict)
+    """Algorithm fields for every algorithm that has them."""
+    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """Named option sets, each crossed with every algorithm."""
+    out: str | None = None
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "sweep config") -> SweepConfig:
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise VacoError(f"{source}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
+        for key in ("name", "datasets", "algos", "seeds"):
+            if not data.get(key):
+                raise VacoError(f"{source}: '{key}' is missing or empty")
+        algos = []
+        for entry in data["algos"]:
+            if isinstance(entry, str):
+                algos.append(AlgoEntry(entry, entry))
+            elif isinstance(entry, dict) and "algo" in entry:
+                label = str(entry.get("label", entry["algo"]))
+                algos.append(AlgoEntry(label, str(entry["algo"]), dict(entry.get("options") or {})))
+            else:
+                raise VacoError(f"{source}: an algos entry is a name or {{label, algo, options}}")
+        run = dict(data.get("run") or {})
+        for key in ("algo", "dataset", "seeds", "options"):
+            if key in run:
+                raise VacoError(f"{source}: run.{key} is set by the grid; use the top-level keys")
+        config = cls(
+            name=str(data["name"]),
+            datasets=tuple(str(d) for d in data["datasets"]),
+            algos=tuple(algos),
+            seeds=tuple(int(s) for s in data["seeds"]),
+            run=run,
+            options=dict(data.get("options") or {}),
+            overrides={str(k): dict(v or {}) for k, v in (data.get("overrides") or {}).items()},
+            out=data.get("out"),
+        )
+        config.cells()  # every cell's config is checked now, not when it runs
+        return config
+
+    @classmethod
+    def load(cls, path: str | Path) -> SweepConfig:
+        from vaco.cli import load_yaml
+
+        return cls.from_dict(load_yaml(str(path)), str(path))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "datasets": list(self.datasets),
+            "algos": [dataclasses.asdict(a) for a in self.algos],
+            "seeds": list(self.seeds),
+            "run": self.run,
+            "options": self.options,
+            "overrides": self.overrides,
+            "out": self.out,
+        }
+
+    def cells(self) -> list[Cell]:
+        """Seed-major, so a stopped sweep has every algorithm at the first seeds."""
+        from vaco.algos import ALGORITHMS
+        from vaco.algos.base import config_fields
+
+        overrides = self.overrides or {"": {}}
+        cells = []
+        for seed in self.seeds:
+            for dataset in self.datasets:
+                for entry in self.algos:
+                    if entry.algo not in ALGORITHMS:
+                        raise VacoError(
+                            f"unknown algorithm '{entry.algo}'; choose one of {', '.join(ALGORITHMS)}"
+                        )
+                    fields = {f[0] for f in config_fields(ALGORITHMS[entry.algo].config_cls)}
+                    for name, extra in overrides.items():
+                        common = {k: v for k, v in {**self.options, **extra}.items() if k in fields}
+                        label = entry.label + (f"+{name}" if name else "")
+                        options = {**common, **entry.options}
+                        cell = Cell(dataset, label, entry.algo, options, seed)
+                        cell_config(cell, self)  # checks the run settings
+                        cells.append(cell)
+        return cells
+
+
+def cell_config(cell: Cell, sweep: SweepConfig) -> RunConfig:
+    return RunConfig.from_dict(
+        {
+            "tensorboard": False,
+            **sweep.run,
+            "algo": cell.algo,
+            "dataset": cell.dataset,
+            "seeds": [cell.seed],
+            "options": cell.options,
+            "parallel": "vmap",
+        }
+    )
+
+
+def cell_dir(out: Path, cell: Cell) -> Path:
+    return out / cell.key
+
+
+def prepare_cell(out: Path, cell: Cell, sweep: SweepConfig) -> Path:
+    directory = cell_dir(out, cell)
+    spec = {
+        "sweep": sweep.name,
+        "label": cell.label,
+        "algo": cell.algo,
+        "dataset": cell.dataset,
+        "dataset_name": cell.dataset_name,
+        "seed": cell.seed,
+        "run": cell_config(cell, sweep).to_dict(),
+    }
+    if not (directory / CELL_FILE).exists():
+        write_text(directory / CELL_FILE, yaml.safe_dump(spec, sort_keys=False))
+    return directory
+
+
+def run_cell(directory: str | Path) -> dict[str, Any]:
+    """Train (or resume, or read back) the cell stored in ``directory``; its result."""
+    directory = Path(directory)
+    spec = yaml.safe_load((directory / CELL_FILE).read_text(encoding="utf-8"))
+    result, _ = run_or_resume(RunConfig.from_dict(spec["run"]), directory, progress_bar=False)
+    return result
 
 
 def run_or_resume(
@@ -21,6 +212,8 @@ def run_or_resume(
 ) -> tuple[dict[str, Any], bool]:
     """The result of ``config`` in ``out``: read back if finished, else trained (resumed if a
     checkpoint exists); and whether it was trained now."""
+    from vaco.train import train
+
     run_dir = RunDir(out)
     if run_dir.result.exists():
         return json.loads(run_dir.result.read_text(encoding="utf-8")), False
@@ -29,9 +222,170 @@ def run_or_resume(
     )
     if run_dir.config.exists() and not resume:
         # stopped before its first checkpoint: nothing to keep
-        for name in (run_dir.config, run_dir.dataset, run_dir.metrics):
-            name.unlink(missing_ok=True)
+        for path in (run_dir.config, run_dir.dataset, run_dir.metrics):
+            path.unlink(missing_ok=True)
     return train(config, out, resume=resume, progress_bar=progress_bar), True
+
+
+def cell_line(cell: Cell, result: dict[str, Any], seconds: float | None = None) -> str:
+    entry = result.get("per_seed", {}).get(str(cell.seed), {})
+    final, best = entry.get("final", {}), entry.get("best", {})
+    if "score" in final:
+        shown = f"score {final['score']:.1f} (best {best['score']:.1f})"
+    else:
+        shown = f"return {final.get('return', float('nan')):.3f}"
+    took = f", {seconds:.0f} s" if seconds is not None else ""
+    return f"{cell.key}: {shown}{took}"
+
+
+def run_sweep(
+    sweep: SweepConfig,
+    out: str | Path | None = None,
+    workers: int | None = None,
+    ray_address: str | None = None,
+    progress_bar: bool = True,
+    max_retries: int = 2,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Run every unfinished cell of ``sweep`` into ``out`` (default: the config's ``out``,
+    else runs/sweeps/NAME), locally or on Ray. Returns ``{"done": [cell keys], "failed":
+    {cell key: message}}``."""
+    root = Path(out or sweep.out or f"runs/sweeps/{sweep.name}")
+    write_text(root / SWEEP_FILE, yaml.safe_dump(sweep.to_dict(), sort_keys=False))
+    cells = sweep.cells()
+    todo = [c for c in cells if not RunDir(cell_dir(root, c)).result.exists()]
+    dirs = {c.key: prepare_cell(root, c, sweep) for c in todo}
+    log(
+        f"sweep {sweep.name}: {len(cells)} cells, {len(cells) - len(todo)} done, {len(todo)} to run"
+    )
+    bar = None
+    if progress_bar:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(cells), initial=len(cells) - len(todo), unit="cell", file=sys.stderr)
+        log = bar.write
+    report: dict[str, Any] = {"done": [], "failed": {}, "out": str(root)}
+
+    def finished(cell: Cell, result: dict[str, Any] | None, error: str | None, took: float) -> None:
+        if result is not None:
+            report["done"].append(cell.key)
+            log(cell_line(cell, result, took))
+        else:
+            report["failed"][cell.key] = error
+            log(f"{cell.key}: FAILED: {error}")
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if ray_address is not None:
+            run_on_ray(todo, dirs, ray_address, max_retries, finished)
+        else:
+            run_locally(todo, dirs, workers, max_retries, finished)
+    finally:
+        if bar is not None:
+            bar.close()
+    return report
+
+
+def run_locally(
+    cells: list[Cell],
+    dirs: dict[str, Path],
+    workers: int | None,
+    max_retries: int,
+    finished: Callable[[Cell, dict[str, Any] | None, str | None, float], None],
+) -> None:
+    """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
+    whose process is killed by a signal is started again (it resumes from its checkpoint)."""
+    from vaco.parallel import SINGLE_THREAD_FLAGS, UNPINNED, cores
+
+    available = cores()
+    slots = workers or len(available)
+    pinned = slots <= len(available)
+    env = dict(
+        os.environ, XLA_FLAGS=(os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
+    )
+    queue = list(cells)
+    running: dict[int, tuple[Cell, subprocess.Popen[bytes], float, int]] = {}
+    tries: dict[str, int] = {}
+    while queue or running:
+        free = [s for s in range(slots) if s not in running]
+        while queue and free:
+            slot, cell = free.pop(0), queue.pop(0)
+            directory = dirs[cell.key]
+            core = available[slot % len(available)] if pinned else UNPINNED
+            log = (directory / "worker.log").open("a", encoding="utf-8")
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "vaco._worker", "--cell", str(directory), str(core)],
+                env=env,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
+            write_text(directory / "worker.pid", f"{proc.pid}\n")
+            running[slot] = (cell, proc, time.perf_counter(), core)
+        time.sleep(0.2)
+        for slot, (cell, proc, started, _) in list(running.items()):
+            code = proc.poll()
+            if code is None:
+                continue
+            del running[slot]
+            directory = dirs[cell.key]
+            took = time.perf_counter() - started
+            if code == 0:
+                result = json.loads(RunDir(directory).result.read_text(encoding="utf-8"))
+                finished(cell, result, None, took)
+            elif code < 0 and tries.get(cell.key, 0) < max_retries:
+                tries[cell.key] = tries.get(cell.key, 0) + 1
+                queue.insert(0, cell)  # killed by a signal: resume it first
+            else:
+                lines = (directory / "worker.log").read_text(encoding="utf-8").strip().splitlines()
+                why = lines[-1].removeprefix("vaco: error: ") if lines else f"exit {code}"
+                finished(cell, None, why, took)
+
+
+def run_on_ray(
+    cells: list[Cell],
+    dirs: dict[str, Path],
+    address: str,
+    max_retries: int,
+    finished: Callable[[Cell, dict[str, Any] | None, str | None, float], None],
+) -> None:
+    """Each cell a Ray task of one CPU (``max_retries``: Ray starts a task again when its
+    worker dies, and the cell resumes from its checkpoint). Cell directories must be on a
+    filesystem every node sees."""
+    try:
+        import ray
+    except ImportError as exc:
+        raise VacoError("Ray is not installed; pip install 'vaco[ray]'") from exc
+    from vaco.parallel import SINGLE_THREAD_FLAGS
+
+    if not ray.is_initialized():
+        if address == "local":
+            from vaco.parallel import cores
+
+            ray.init(num_cpus=len(cores()), include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    task = ray.remote(
+        num_cpus=1,
+        max_retries=max_retries,
+        runtime_env={"env_vars": {"XLA_FLAGS": SINGLE_THREAD_FLAGS}},
+    )(_ray_cell)
+    started = time.perf_counter()
+    pending = {task.remote(str(dirs[c.key])): c for c in cells}
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            cell = pending.pop(ref)
+            try:
+                finished(cell, ray.get(ref), None, time.perf_counter() - started)
+            except Exception as exc:  # a task that failed for good carries its error
+                finished(
+                    cell, None, str(exc).strip().splitlines()[-1], time.perf_counter() - started
+                )
+
+
+def _ray_cell(directory: str) -> dict[str, Any]:
+    return run_cell(directory)
 
 
 def compare(

@@ -1,0 +1,114 @@
+"""Tier 2: `vaco sweep` locally and on a local Ray, with a worker killed mid-cell."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from vaco.errors import VacoError
+from vaco.sweep import SweepConfig, run_sweep
+
+GRID: dict[str, Any] = {
+    "name": "tiny",
+    "datasets": ["projectile"],
+    "algos": ["bc", {"label": "vaco-r5", "algo": "vaco", "options": {"weight_ratio": 5}}],
+    "seeds": [0],
+    "run": {"steps": 300, "chunk": 50, "eval_every": 100, "eval_episodes": 5},
+    "options": {"hidden": 32, "batch_size": 64},
+}
+
+
+def outputs(root: Path) -> dict[str, Any]:
+    """Every cell's per-seed result, metrics rows and final parameters."""
+    out = {}
+    for result in sorted(root.glob("*/*/seed*/result.json")):
+        cell = result.parent
+        rows = [json.loads(x) for x in (cell / "metrics.jsonl").read_text().splitlines()]
+        with np.load(cell / "checkpoint.npz") as ckpt:
+            params = {k: ckpt[k].tolist() for k in ckpt.files if k != "__progress__"}
+        out[str(cell.relative_to(root))] = (
+            json.loads(result.read_text())["per_seed"],
+            rows,
+            params,
+        )
+    return out
+
+
+def test_sweep_with_a_killed_worker_equals_a_clean_sweep(tmp_path: Path) -> None:
+    config = tmp_path / "grid.yaml"
+    config.write_text(yaml.safe_dump(GRID))
+    killed_root = tmp_path / "killed"
+    sweep = subprocess.Popen(
+        [sys.executable, "-m", "vaco.cli", "sweep", str(config), "--out", str(killed_root)]
+        + ["--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    cell = killed_root / "projectile" / "vaco-r5" / "seed0"
+    deadline, killed = time.time() + 180, False
+    while time.time() < deadline and sweep.poll() is None and not killed:
+        ckpt, pid = cell / "checkpoint.npz", cell / "worker.pid"
+        if ckpt.exists() and pid.exists():
+            with np.load(ckpt) as data:
+                step = json.loads(str(data["__progress__"]))["global_step"]
+            if step >= 100:  # mid-cell: in the value phase or early in the bi-level one
+                os.kill(int(pid.read_text()), signal.SIGKILL)
+                killed = True
+        time.sleep(0.05)
+    assert killed, "the cell finished before it could be killed"
+    log, _ = sweep.communicate(timeout=300)
+    assert sweep.returncode == 0, log
+    assert "projectile/vaco-r5/seed0: score" in log and "projectile/bc/seed0: score" in log
+    clean_root = tmp_path / "clean"
+    report = run_sweep(SweepConfig.from_dict(GRID), clean_root, progress_bar=False, log=print)
+    assert sorted(report["done"]) == ["projectile/bc/seed0", "projectile/vaco-r5/seed0"]
+    killed_out, clean_out = outputs(killed_root), outputs(clean_root)
+    assert sorted(killed_out) == sorted(clean_out) and len(clean_out) == 2
+    assert killed_out == clean_out
+    stored = yaml.safe_load((cell / "config.yaml").read_text())
+    assert stored["algorithm"]["weight_ratio"] == 5 and stored["algorithm"]["hidden"] == 32
+    # a second start finds every cell finished
+    again = run_sweep(SweepConfig.from_dict(GRID), clean_root, progress_bar=False, log=print)
+    assert again["done"] == [] and again["failed"] == {}
+
+
+def test_sweep_on_a_local_ray(tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray")
+    grid = {**GRID, "algos": ["bc"], "run": {"steps": 40, "chunk": 20, "eval_episodes": 3}}
+    try:
+        report = run_sweep(
+            SweepConfig.from_dict(grid), tmp_path, ray_address="local", progress_bar=False
+        )
+    finally:
+        ray.shutdown()
+    assert report["done"] == ["projectile/bc/seed0"] and report["failed"] == {}
+    result = json.loads((tmp_path / "projectile" / "bc" / "seed0" / "result.json").read_text())
+    assert result["algo"] == "bc" and result["seeds"] == [0]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"algos": ["nope"]}, "unknown algorithm 'nope'"),
+        ({"grid": 1}, "unknown keys"),
+        ({"seeds": []}, "'seeds' is missing"),
+        ({"run": {"algo": "bc"}}, "run.algo is set by the grid"),
+        ({"run": {"steps": 0}}, "steps must be at least 1"),
+    ],
+)
+def test_bad_sweep_configs_are_refused_before_anything_runs(
+    change: dict[str, Any], message: str
+) -> None:
+    with pytest.raises(VacoError, match=message):
+        SweepConfig.from_dict({**GRID, **change})
