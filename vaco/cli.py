@@ -234,6 +234,25 @@ class Sweep:
 
 
 @dataclass
+class Report:
+    """Tables (markdown and CSV) and figures from the runs under a directory, with the
+    paper's published numbers beside ours."""
+
+    runs: tyro.conf.Positional[str]
+    """A sweep's output directory, or any directory of vaco runs."""
+    out: str | None = None
+    """Where the report goes (default RUNS/report)."""
+    no_studies: Flag = False
+    """Skip the weight studies (Appendices F and G), which reload every VACO run."""
+
+    def main(self) -> int:
+        from vaco.report import write_report
+
+        print(f"wrote {write_report(self.runs, self.out, not self.no_studies)}")
+        return 0
+
+
+@dataclass
 class Info:
     """Summarise a dataset."""
 
@@ -266,6 +285,54 @@ class Info:
         for key, value in summary.items():
             shown = f"{value:.4f}" if isinstance(value, float) else value
             print(f"{key:<{width}}  {shown}")
+        return 0
+
+
+@dataclass
+class Score:
+    """Rank a dataset's episodes by a VACO run's meta weights, beside its IQL critic's
+    advantage; with known tiers, how well each separates them (AUROC, Pearson with return)."""
+
+    run: tyro.conf.Positional[str]
+    """A VACO run directory."""
+    dataset: str | None = None
+    """The dataset to score (default: the one the run trained on)."""
+    seed: int | None = None
+    """Which of the run's seeds (default: the first)."""
+    out: str | None = None
+    """Where weights.npz and episodes.csv go (default RUN/scores)."""
+    top: int = 5
+    """Episodes shown at each end of the ranking."""
+
+    def main(self) -> int:
+        import numpy as np
+
+        from vaco.analysis.scoring import score_run, write_scores
+
+        result = score_run(self.run, self.dataset, self.seed)
+        npz, table = write_scores(result, self.out or Path(self.run) / "scores")
+        w, adv, ret = (
+            result["episode_weight"],
+            result["episode_advantage"],
+            result["episode_return"],
+        )
+        tiers = result["episode_tier"]
+        print(f"{result['dataset']}: {len(w)} episodes, seed {result['seed']} of {self.run}")
+        print(f"{'':<28}{'meta weight':>14}{'IQL advantage':>16}")
+        p = result["pearson_return"]
+        print(f"{'Pearson with return':<28}{p['meta_weight']:>14.3f}{p['iql_advantage']:>16.3f}")
+        for pair, a in result["auroc"].items():
+            print(f"{'AUROC ' + pair:<28}{a['meta_weight']:>14.3f}{a['iql_advantage']:>16.3f}")
+        order = np.argsort(-w, kind="stable")
+        n = min(self.top, len(order))
+        for title, picks in (("best", order[:n]), ("worst", order[::-1][:n])):
+            print(f"{title} episodes by meta weight:")
+            for e in picks:
+                tier = "" if tiers is None else f", {tiers[e]}"
+                print(
+                    f"  episode {e}: weight {w[e]:.4f}, return {ret[e]:.1f}, advantage {adv[e]:+.3f}{tier}"
+                )
+        print(f"wrote {npz} and {table}")
         return 0
 
 
@@ -457,7 +524,7 @@ class Zoo:
 class Data:
     """Inspect and record datasets."""
 
-    command: sub(Info, "info") | sub(Record, "record") | sub(Zoo, "zoo")  # type: ignore[valid-type]
+    command: sub(Info, "info") | sub(Record, "record") | sub(Score, "score") | sub(Zoo, "zoo")  # type: ignore[valid-type]
 
     def main(self) -> int:
         return int(self.command.main())
@@ -490,6 +557,7 @@ def command_type(train: Train) -> Any:
         | sub(Eval, "eval")
         | sub(Compare, "compare")
         | sub(Sweep, "sweep")
+        | sub(Report, "report")
         | sub(Data, "data")
     )
 

@@ -4,7 +4,7 @@
 A sweep config (YAML, see configs/) names the grid::
 
     name: table1-v5-cpu
-    datasets: [datasets/Hopper-v5-medium-replay.hdf5]
+    datasets: [datasets/Hopper-v5-medium-replay.hdf5, {spec: hopper_medium-v2.hdf5, env: Hopper-v5}]
     algos: [bc, iql, {label: vaco-r5, algo: vaco, options: {weight_ratio: 5}}]
     seeds: [0, 1, 2]
     run: {steps: 20000, eval_every: 5000, eval_episodes: 10}   # any RunConfig field
@@ -52,12 +52,20 @@ class AlgoEntry:
 
 
 @dataclass(frozen=True)
+class DatasetEntry:
+    spec: str
+    env: str | None = None
+    """The evaluation environment, where the dataset's metadata names none (D4RL's files)."""
+
+
+@dataclass(frozen=True)
 class Cell:
     dataset: str
     label: str
     algo: str
     options: dict[str, Any]
     seed: int
+    env: str | None = None
 
     @property
     def dataset_name(self) -> str:
@@ -76,7 +84,7 @@ def dataset_name(spec: str) -> str:
 @dataclass(frozen=True)
 class SweepConfig:
     name: str
-    datasets: tuple[str, ...]
+    datasets: tuple[DatasetEntry, ...]
     algos: tuple[AlgoEntry, ...]
     seeds: tuple[int, ...]
     run: dict[str, Any] = field(default_factory=dict)
@@ -105,13 +113,21 @@ class SweepConfig:
                 algos.append(AlgoEntry(label, str(entry["algo"]), dict(entry.get("options") or {})))
             else:
                 raise VacoError(f"{source}: an algos entry is a name or {{label, algo, options}}")
+        datasets = []
+        for entry in data["datasets"]:
+            if isinstance(entry, str):
+                datasets.append(DatasetEntry(entry))
+            elif isinstance(entry, dict) and "spec" in entry:
+                datasets.append(DatasetEntry(str(entry["spec"]), entry.get("env")))
+            else:
+                raise VacoError(f"{source}: a datasets entry is a spec or {{spec, env}}")
         run = dict(data.get("run") or {})
         for key in ("algo", "dataset", "seeds", "options"):
             if key in run:
                 raise VacoError(f"{source}: run.{key} is set by the grid; use the top-level keys")
         config = cls(
             name=str(data["name"]),
-            datasets=tuple(str(d) for d in data["datasets"]),
+            datasets=tuple(datasets),
             algos=tuple(algos),
             seeds=tuple(int(s) for s in data["seeds"]),
             run=run,
@@ -131,7 +147,7 @@ class SweepConfig:
     def to_dict(self) -> dict[str, Any]:
         return {
             "name": self.name,
-            "datasets": list(self.datasets),
+            "datasets": [dataclasses.asdict(d) for d in self.datasets],
             "algos": [dataclasses.asdict(a) for a in self.algos],
             "seeds": list(self.seeds),
             "run": self.run,
@@ -159,7 +175,7 @@ class SweepConfig:
                         common = {k: v for k, v in {**self.options, **extra}.items() if k in fields}
                         label = entry.label + (f"+{name}" if name else "")
                         options = {**common, **entry.options}
-                        cell = Cell(dataset, label, entry.algo, options, seed)
+                        cell = Cell(dataset.spec, label, entry.algo, options, seed, dataset.env)
                         cell_config(cell, self)  # checks the run settings
                         cells.append(cell)
         return cells
@@ -175,6 +191,7 @@ def cell_config(cell: Cell, sweep: SweepConfig) -> RunConfig:
             "seeds": [cell.seed],
             "options": cell.options,
             "parallel": "vmap",
+            **({"env": cell.env} if cell.env else {}),
         }
     )
 

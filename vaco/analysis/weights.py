@@ -21,6 +21,7 @@ from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
 from vaco.diagnostics import weight_shares
 from vaco.errors import VacoError
+from vaco.io import atomic_write
 from vaco.provenance import stamp_figure
 
 
@@ -137,7 +138,7 @@ def plot_study(study: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     )
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     stamp_figure(fig, seed=study["seed"], transitions=study["transitions"])
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    finally:
+        plt.close(fig)

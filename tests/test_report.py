@@ -1,0 +1,144 @@
+"""Tier 2: `vaco report` from real run outputs, and `vaco data score` on known tiers."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import write_d4rl_file
+
+from vaco.analysis.scoring import auroc
+from vaco.cli import main
+from vaco.report import paper_scores, task_name
+from vaco.sweep import SweepConfig, run_sweep
+
+TINY = {"hidden": 16, "batch_size": 32}
+
+
+@pytest.fixture(scope="module")
+def sweep_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("report") / "runs"
+    grid = {
+        "name": "report-test",
+        "datasets": ["projectile-medium-expert"],
+        "algos": ["vaco", "bc-awr", "vaco-no-q"],
+        "seeds": [0, 1],
+        "run": {"steps": 60, "chunk": 30, "eval_episodes": 5},
+        "options": TINY,
+    }
+    report = run_sweep(SweepConfig.from_dict(grid), root, progress_bar=False, log=print)
+    assert not report["failed"]
+    return root
+
+
+def test_task_names_match_the_paper_tables() -> None:
+    assert task_name("Hopper-v5-medium-replay") == "hopper-medium-replay"
+    assert task_name("hopper_medium_expert-v2") == "hopper-medium-expert"
+    assert task_name("walker2d-expert-v2") == "walker2d-expert"
+    assert task_name("D4RL_door_human-v2") == "door-human"
+    assert task_name("D4RL_antmaze_umaze-diverse-v1") == "antmaze-umaze-diverse"
+    assert task_name("projectile") is None
+    cited = paper_scores()
+    assert cited[("hopper-medium-replay", "VACO")]["score"] == 102.3
+    assert cited[("hopper-medium-replay", "VACO")]["std"] == 7.1
+    assert cited[("antmaze-umaze", "BC")] == {
+        "table": 2,
+        "row": "BC",
+        "task": "antmaze-umaze",
+        "score": 65.0,
+    }
+
+
+def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
+    out = sweep_root.parent / "report"
+    assert main(["report", str(sweep_root), "--out", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    # the table's numbers are the seeds' final scores, recomputed here
+    for label in ("vaco", "bc-awr", "vaco-no-q"):
+        finals = [
+            json.loads(
+                (
+                    sweep_root / "projectile-medium-expert" / label / f"seed{s}" / "result.json"
+                ).read_text()
+            )["per_seed"][str(s)]["final"]["score"]
+            for s in (0, 1)
+        ]
+        assert f"{np.mean(finals):.1f} ± {np.std(finals):.1f} (n=2)" in text
+    rows = list(csv.DictReader((out / "scores.csv").open()))
+    assert {r["algorithm"] for r in rows} == {"vaco", "bc-awr", "vaco-no-q"}
+    assert all(r["run_commits"] and r["machines"] and r["seeds"] == "2" for r in rows)
+    # Figures 3 and 4 compare with full VACO: the percent difference per dataset
+    vaco = float(next(r["final_mean"] for r in rows if r["algorithm"] == "vaco"))
+    awr = float(next(r["final_mean"] for r in rows if r["algorithm"] == "bc-awr"))
+    assert f"{100 * (awr - vaco) / abs(vaco):+.1f}%" in text
+    for figure in ("figure3.png", "figure4.png", "loops.png"):
+        assert (out / figure).read_bytes()[:4] == b"\x89PNG"
+    assert len(list(out.glob("weights-*.png"))) == 2  # Appendix F/G, one per VACO seed
+    assert "Pearson(w, Q)" in text and "commit" in text
+
+
+def test_paper_numbers_stand_beside_ours(tmp_path: Path) -> None:
+    """A D4RL-named hopper file: the report finds Table 1's IQL number for its task."""
+    path = tmp_path / "hopper_medium-v2.hdf5"
+    write_d4rl_file(path, [30, 30, 30], timeout_eps={0, 1, 2}, obs_dim=11, act_dim=3, next_obs=True)
+    run = tmp_path / "runs" / "iql"
+    args = ["train", "--algo", "iql", "--dataset", str(path), "--env", "Hopper-v5", "--steps", "20"]
+    args += ["--chunk", "20", "--seeds", "0", "--eval-episodes", "2", "--no-tensorboard"]
+    assert main([*args, "--set", "hidden=16", "--out", str(run), "--quiet"]) == 0
+    assert main(["report", str(tmp_path / "runs"), "--no-studies"]) == 0
+    rows = list(csv.DictReader((tmp_path / "runs" / "report" / "scores.csv").open()))
+    assert rows[0]["task"] == "hopper-medium" and float(rows[0]["paper"]) == 66.2
+    assert float(rows[0]["final_minus_paper"]) == pytest.approx(float(rows[0]["final_mean"]) - 66.2)
+    assert "66.2 (T1)" in (tmp_path / "runs" / "report" / "report.md").read_text()
+
+
+def test_auroc_by_hand() -> None:
+    scores = np.array([0.9, 0.4, 0.6, 0.4, 0.1])
+    positive = np.array([True, True, False, False, False])
+    # pairs (pos, neg): 0.9 beats all 3; 0.4 beats 0.1, ties 0.4 (half), loses to 0.6
+    assert auroc(scores, positive) == pytest.approx((3 + 1.5) / 6)
+
+
+def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Path) -> None:
+    from vaco.data import load_dataset, write_hdf5
+
+    # the projectile medium-expert data, reordered into an expert part and a medium part
+    data = load_dataset("projectile-medium-expert")
+    expert = np.tile([True, True, False, False], data.n_transitions // 4)
+    order = np.concatenate([np.flatnonzero(expert), np.flatnonzero(~expert)])
+    arrays = {k: getattr(data, k)[order] for k in ("observations", "actions", "rewards")}
+    arrays.update(
+        {k: getattr(data, k)[order] for k in ("next_observations", "terminals", "timeouts")}
+    )
+    n = int(expert.sum())
+    info = replace(
+        data.info, extra={"part_tiers": ["expert", "medium"], "part_transitions": [n, n]}
+    )
+    tiered = write_hdf5(replace(data, **arrays, info=info), tmp_path / "tiered.hdf5")
+    run = sweep_root / "projectile-medium-expert" / "vaco" / "seed0"
+    out = tmp_path / "scores"
+    assert main(["data", "score", str(run), "--dataset", str(tiered), "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert [int(r["rank"]) for r in rows] == list(range(1, len(rows) + 1))
+    weights = np.array([float(r["mean_weight"]) for r in rows])
+    assert np.all(np.diff(weights) <= 0)  # ranked best first
+    is_expert = np.array([r["tier"] == "expert" for r in rows])
+    assert is_expert.sum() == n
+    with np.load(out / "weights.npz") as stored:
+        assert stored["transition_weight"].shape == (data.n_transitions,)
+    # the printed AUROC is the share of (expert, medium) pairs the weights order correctly
+    pairs = weights[is_expert][:, None] - weights[~is_expert][None, :]
+    brute = float(np.mean(pairs > 0) + 0.5 * np.mean(pairs == 0))
+    from vaco.analysis.scoring import score_run
+
+    result = score_run(run, str(tiered))
+    assert result["auroc"]["expert vs medium"]["meta_weight"] == pytest.approx(brute, abs=1e-6)
+    assert set(yaml.safe_load(json.dumps(result["pearson_return"]))) == {
+        "meta_weight",
+        "iql_advantage",
+    }

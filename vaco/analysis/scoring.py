@@ -1,0 +1,153 @@
+"""`vaco data score`: which demonstrations does a trained VACO run rate highly?
+
+The meta network's weight of every transition (normalised within training-size batches, as
+in training), averaged per episode, ranks the episodes; beside it, the same ranking by the
+run's own IQL critic (the mean advantage ``Q - V`` per episode), so a user sees whether the
+meta network adds anything over the critic alone. Where the episodes carry a known quality
+(vaco's recorded tiers), both rankings are scored: the area under the ROC curve of telling
+each pair of tiers apart, and the Pearson correlation with the episode return.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+import jax
+import numpy as np
+
+from vaco.analysis.weights import pearson, sample_weights
+from vaco.data import device_arrays, load_dataset
+from vaco.data.checks import row_tiers
+from vaco.errors import VacoError
+from vaco.io import atomic_write, write_text
+
+TIER_ORDER = ("random", "medium-replay", "medium", "expert")
+"""Known tiers from worst to best (others sort by their mean return)."""
+
+
+def auroc(scores: np.ndarray, positive: np.ndarray) -> float:
+    """P(score of a random positive > score of a random negative), ties counting half."""
+    from scipy.stats import rankdata
+
+    pos, neg = scores[positive], scores[~positive]
+    if len(pos) == 0 or len(neg) == 0:
+        return float("nan")
+    ranks = rankdata(np.concatenate([pos, neg]))  # ties get their average rank
+    return float((ranks[: len(pos)].sum() - len(pos) * (len(pos) + 1) / 2) / (len(pos) * len(neg)))
+
+
+def score_run(
+    run_dir: str | Path, dataset: str | None = None, seed: int | None = None
+) -> dict[str, Any]:
+    """Per-transition and per-episode weights of ``dataset`` (default: the run's own) under
+    the meta network of a VACO run (its first seed unless ``seed``)."""
+    from vaco.algos.vaco import VACO
+    from vaco.run import load_run
+
+    stored = load_run(run_dir)
+    run = stored.run
+    if not isinstance(run.algo, VACO):
+        raise VacoError(
+            f"{run_dir}: a {run.run.algo} run has no meta network; score with a vaco run"
+        )
+    seed = run.seeds[0] if seed is None else seed
+    if seed not in run.seeds:
+        raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
+    state = jax.tree_util.tree_map(lambda x: x[run.seeds.index(seed)], stored.carry.state)
+    data = run.dataset if dataset is None else load_dataset(dataset)
+    if (data.obs_dim, data.act_dim) != (run.dataset.obs_dim, run.dataset.act_dim):
+        raise VacoError(
+            f"{dataset}: obs/act sizes {data.obs_dim}/{data.act_dim}, but the run was trained on "
+            f"{run.dataset.obs_dim}/{run.dataset.act_dim}; score data of the same environment"
+        )
+    per = sample_weights(
+        run.algo, state, device_arrays(run.prep.apply(data)), run.config.batch_size
+    )
+    ep = data.episode_ids
+    lengths = data.episode_lengths
+    episode_weight = np.bincount(ep, weights=per["weight"]) / lengths
+    episode_advantage = np.bincount(ep, weights=per["advantage"]) / lengths
+    tiers = row_tiers(data)
+    episode_tier = None if tiers is None else tiers[data.episode_starts]
+    returns = data.episode_returns
+    result: dict[str, Any] = {
+        "run": str(run_dir),
+        "seed": seed,
+        "dataset": data.info.name,
+        "transition_weight": per["weight"],
+        "transition_advantage": per["advantage"],
+        "episode_id": ep,
+        "episode_start": data.episode_starts,
+        "episode_length": lengths,
+        "episode_return": returns,
+        "episode_weight": episode_weight,
+        "episode_advantage": episode_advantage,
+        "episode_tier": episode_tier,
+        "pearson_return": {
+            "meta_weight": pearson(episode_weight, returns),
+            "iql_advantage": pearson(episode_advantage, returns),
+        },
+        "auroc": {},
+    }
+    if episode_tier is not None:
+        names = sorted(
+            set(episode_tier.tolist()),
+            key=lambda t: (TIER_ORDER.index(t) if t in TIER_ORDER else len(TIER_ORDER), t),
+        )
+        for lo, hi in zip(names, names[1:], strict=False):
+            mask = np.isin(episode_tier, [lo, hi])
+            positive = episode_tier[mask] == hi
+            result["auroc"][f"{hi} vs {lo}"] = {
+                "meta_weight": auroc(episode_weight[mask], positive),
+                "iql_advantage": auroc(episode_advantage[mask], positive),
+            }
+    return result
+
+
+def write_scores(result: dict[str, Any], out: str | Path) -> tuple[Path, Path]:
+    """``weights.npz`` (per transition and per episode) and ``episodes.csv`` (ranked by the
+    meta weight, best first) in ``out``."""
+    out = Path(out)
+    arrays = {
+        k: np.asarray(v)
+        for k, v in result.items()
+        if isinstance(v, np.ndarray) and v.dtype != object
+    }
+    npz = atomic_write(out / "weights.npz", lambda tmp: np.savez(tmp, **arrays))  # type: ignore[arg-type]
+    order = np.argsort(-result["episode_weight"], kind="stable")
+    adv_rank = np.empty(len(order), int)
+    adv_rank[np.argsort(-result["episode_advantage"], kind="stable")] = np.arange(1, len(order) + 1)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(
+        [
+            "rank",
+            "episode",
+            "start",
+            "length",
+            "return",
+            "mean_weight",
+            "tier",
+            "iql_advantage",
+            "iql_rank",
+        ]
+    )
+    tiers = result["episode_tier"]
+    for rank, e in enumerate(order, 1):
+        writer.writerow(
+            [
+                rank,
+                int(e),
+                int(result["episode_start"][e]),
+                int(result["episode_length"][e]),
+                f"{result['episode_return'][e]:.4f}",
+                f"{result['episode_weight'][e]:.6f}",
+                "" if tiers is None else tiers[e],
+                f"{result['episode_advantage'][e]:.6f}",
+                int(adv_rank[e]),
+            ]
+        )
+    return npz, write_text(out / "episodes.csv", buffer.getvalue())

@@ -1,0 +1,447 @@
+"""`vaco report RUNS_DIR`: the paper's tables and figures from run outputs, never typed.
+
+Every run directory under RUNS_DIR (a sweep's cells, or `vaco train` runs) is read back
+from its result.json and metrics.jsonl. Runs are grouped by dataset and algorithm label
+(a sweep cell's label, else the algorithm), and each seed counts once. The report holds:
+
+- Tables 1, 2, 4 and 5: mean ± std over seeds (ddof 0) of the final and the best normalised
+  score per dataset and algorithm, with the average and the average without expert data;
+  beside them, in their own columns, the paper's published number for the same task and
+  method (`vaco/paper_scores.yaml`, cited) and our final minus it;
+- Figures 3 and 4: the percent difference of each heuristic weighting and each ablation
+  against full VACO, per dataset;
+- Appendices F and G: weight against Q and per-episode mean weight against return for every
+  VACO run on mixed-quality data, with the Pearson coefficients;
+- Appendix H: the inner- and outer-loop curves of the VACO runs;
+- Appendix B: training time per algorithm for the same number of updates.
+
+Every file is stamped with the runs' commits and machines, the number of seeds and the budget.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from vaco.data.scores import env_family
+from vaco.errors import VacoError
+from vaco.io import atomic_write, write_text
+from vaco.logs import read_metrics
+from vaco.provenance import stamp
+
+PAPER_SCORES = Path(__file__).resolve().parent / "paper_scores.yaml"
+PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco": "VACO"}
+"""Our algorithm labels and the paper's method names."""
+TIERS = (
+    "medium-replay",
+    "medium-expert",
+    "full-replay",
+    "umaze-diverse",
+    "medium-play",
+    "medium-diverse",
+    "large-play",
+    "large-diverse",
+    "umaze",
+    "medium",
+    "expert",
+    "random",
+    "human",
+    "cloned",
+    "complete",
+    "partial",
+    "mixed",
+)
+HEURISTICS = ("bc-value", "bc-awr")
+ABLATIONS = ("vaco-no-q", "vaco-no-state", "vaco-no-noise", "vaco-alg2")
+MIXED_TIERS = ("medium-replay", "medium-expert", "full-replay", "mixed", "cloned")
+
+
+def task_name(dataset: str) -> str | None:
+    """D4RL's task name (``hopper-medium-replay``) of a dataset name such as
+    ``Hopper-v5-medium-replay``, ``hopper_medium_replay-v2`` or ``D4RL/door/human-v2``."""
+    family = env_family(dataset)
+    if family is None:
+        return None
+    text = re.sub(r"[_/ ]+", "-", dataset.lower())
+    text = re.sub(r"-?v\d+(?=-|$)", "", text)
+    for tier in TIERS:
+        if re.search(rf"(^|-){re.escape(tier)}($|-)", text.replace(family, "", 1)):
+            return f"{family}-{tier}" if family != "antmaze" else f"antmaze-{tier}"
+    return None
+
+
+@dataclass
+class Group:
+    """The seeds of one algorithm label on one dataset."""
+
+    dataset: str
+    label: str
+    algo: str
+    finals: list[float] = field(default_factory=list)
+    bests: list[float] = field(default_factory=list)
+    runs: list[Path] = field(default_factory=list)
+    seeds: list[int] = field(default_factory=list)
+    source: str | None = None
+    budget: dict[str, Any] = field(default_factory=dict)
+    train_time: list[float] = field(default_factory=list)
+    updates: list[int] = field(default_factory=list)
+    stamps: set[tuple[str, str]] = field(default_factory=set)
+
+
+def collect(root: Path) -> dict[tuple[str, str], Group]:
+    """Every finished run under ``root``, grouped by (dataset, label)."""
+    groups: dict[tuple[str, str], Group] = {}
+    for result_path in sorted(root.rglob("result.json")):
+        run = result_path.parent
+        if "workers" in run.parts:
+            continue
+        result = json.loads(result_path.read_text(encoding="utf-8"))
+        stored = yaml.safe_load((run / "config.yaml").read_text(encoding="utf-8"))
+        cell_file = run / "cell.yaml"
+        cell = yaml.safe_load(cell_file.read_text(encoding="utf-8")) if cell_file.exists() else {}
+        dataset_json = json.loads((run / "dataset.json").read_text(encoding="utf-8"))
+        name = cell.get("dataset_name") or Path(result["dataset"]).stem
+        label = cell.get("label") or result["algo"]
+        group = groups.setdefault((name, label), Group(name, label, result["algo"]))
+        group.source = dataset_json["dataset"].get("source")
+        run_cfg = stored["run"]
+        group.budget = {
+            "steps_per_phase": result.get("steps_per_phase"),
+            "eval_every": run_cfg.get("eval_every"),
+            "eval_episodes": run_cfg.get("eval_episodes"),
+        }
+        for seed, entry in result.get("per_seed", {}).items():
+            if "score" not in entry["final"] or int(seed) in group.seeds:
+                continue
+            group.seeds.append(int(seed))
+            group.finals.append(entry["final"]["score"])
+            group.bests.append(entry["best"]["score"])
+        group.runs.append(run)
+        group.train_time.append(result["train_time_s"] / max(len(result["seeds"]), 1))
+        group.updates.append(result["updates"])
+        group.stamps.add((result.get("commit", "unknown"), result.get("machine", "unknown")))
+    if not groups:
+        raise VacoError(f"{root}: no finished runs (result.json) below it; run a sweep first")
+    return groups
+
+
+def paper_scores() -> dict[tuple[str, str], dict[str, Any]]:
+    data = yaml.safe_load(PAPER_SCORES.read_text(encoding="utf-8"))
+    return {(e["task"], e["row"]): e for e in data["scores"]}
+
+
+def pm(values: list[float]) -> str:
+    return f"{np.mean(values):.1f} ± {np.std(values):.1f}" if values else "-"
+
+
+def is_expert(task: str | None, dataset: str) -> bool:
+    return (task or dataset).endswith("-expert") and not (task or dataset).endswith("medium-expert")
+
+
+def score_table(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[dict[str, Any]]]:
+    """Markdown lines of the score table and its CSV rows."""
+    paper = paper_scores()
+    datasets = sorted({d for d, _ in groups})
+    labels = sorted({lab for _, lab in groups}, key=_label_order)
+    header = ["dataset"]
+    for lab in labels:
+        header += [f"{lab} final", f"{lab} best"]
+        if lab in PAPER_ROWS:
+            header += [f"{lab} paper (cited)", f"{lab} Δ"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    rows: list[dict[str, Any]] = []
+    means: dict[str, list[tuple[str, float, float | None]]] = defaultdict(list)
+    for dataset in datasets:
+        task = task_name(dataset)
+        cells = [f"{dataset}" + (f" ({task})" if task else "")]
+        for lab in labels:
+            g = groups.get((dataset, lab))
+            finals = g.finals if g else []
+            cited = paper.get((task or "", PAPER_ROWS.get(lab, ""))) if task else None
+            cells += [_with_n(finals), pm(g.bests if g else [])]
+            if lab in PAPER_ROWS:
+                if cited is None:
+                    cells += ["-", "-"]
+                else:
+                    shown = f"{cited['score']:.1f}" + (
+                        f" ± {cited['std']:.1f}" if "std" in cited else ""
+                    )
+                    diff = f"{np.mean(finals) - cited['score']:+.1f}" if finals else "-"
+                    cells += [f"{shown} (T{cited['table']})", diff]
+            if g and finals:
+                means[lab].append(
+                    (dataset, float(np.mean(finals)), cited["score"] if cited else None)
+                )
+                rows.append(
+                    {
+                        "dataset": dataset,
+                        "task": task,
+                        "algorithm": lab,
+                        "seeds": len(finals),
+                        "final_mean": float(np.mean(finals)),
+                        "final_std": float(np.std(finals)),
+                        "best_mean": float(np.mean(g.bests)),
+                        "best_std": float(np.std(g.bests)),
+                        "paper": cited["score"] if cited else None,
+                        "paper_table": cited["table"] if cited else None,
+                        "final_minus_paper": float(np.mean(finals)) - cited["score"]
+                        if cited
+                        else None,
+                        "run_commits": " ".join(sorted({c for c, _ in g.stamps})),
+                        "machines": " ".join(sorted({m for _, m in g.stamps})),
+                        "budget": json.dumps(g.budget, sort_keys=True),
+                    }
+                )
+        lines.append("| " + " | ".join(cells) + " |")
+    for title, keep in (
+        ("average", lambda d: True),
+        ("average without expert", lambda d: not is_expert(task_name(d), d)),
+    ):
+        cells = [f"**{title}**"]
+        for lab in labels:
+            kept = [m for m in means[lab] if keep(m[0])]
+            complete = len(kept) == len([d for d in datasets if keep(d)])
+            value = f"{np.mean([m[1] for m in kept]):.1f}" if kept and complete else "-"
+            cells += [value, ""]
+            if lab in PAPER_ROWS:
+                published = [m[2] for m in kept if m[2] is not None]
+                ok = kept and complete and len(published) == len(kept)
+                cells += [f"{np.mean(published):.1f}" if ok else "-", ""]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines, rows
+
+
+def _with_n(values: list[float]) -> str:
+    return f"{pm(values)} (n={len(values)})" if values else "-"
+
+
+def _label_order(label: str) -> tuple[int, str]:
+    order = ["bc", "td3", "td3bc", "cql", "iql", "bc-value", "bc-awr", "vaco"]
+    return (order.index(label) if label in order else len(order), label)
+
+
+def percent_difference_figure(
+    groups: dict[tuple[str, str], Group],
+    labels: tuple[str, ...],
+    title: str,
+    path: Path,
+    extra: dict[str, Any],
+) -> list[str]:
+    """Figures 3 and 4: ``100 * (score(label) - score(vaco)) / |score(vaco)|`` per dataset."""
+    datasets = sorted({d for d, lab in groups if lab == "vaco"})
+    present = [lab for lab in labels if any((d, lab) in groups for d in datasets)]
+    if not present:
+        return [f"No runs of {', '.join(labels)} beside full VACO; nothing to compare."]
+    lines = ["| dataset | " + " | ".join(present) + " |", "|" + "---|" * (len(present) + 1)]
+    values: dict[str, list[float]] = defaultdict(list)
+    for d in datasets:
+        ref = float(np.mean(groups[(d, "vaco")].finals))
+        row = []
+        for lab in present:
+            g = groups.get((d, lab))
+            pct = (
+                100 * (np.mean(g.finals) - ref) / max(abs(ref), 1e-8) if g and g.finals else np.nan
+            )
+            values[lab].append(float(pct))
+            row.append("-" if np.isnan(pct) else f"{pct:+.1f}%")
+        lines.append(f"| {d} | " + " | ".join(row) + " |")
+    _bar_figure(datasets, values, title, path, extra)
+    lines.append(f"\n![{title}]({path.name})")
+    return lines
+
+
+def _figure() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: Path, extra: dict[str, Any]) -> None:
+    from vaco.provenance import stamp_figure
+
+    plt = _figure()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    stamp_figure(fig, **extra)
+    try:
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    finally:
+        plt.close(fig)
+
+
+def _bar_figure(
+    datasets: list[str],
+    values: dict[str, list[float]],
+    title: str,
+    path: Path,
+    extra: dict[str, Any],
+) -> None:
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.4 * len(datasets) + 2), 3.6))
+    width = 0.8 / max(len(values), 1)
+    x = np.arange(len(datasets))
+    for i, (lab, vals) in enumerate(values.items()):
+        ax.bar(x + i * width, vals, width, label=lab)
+    ax.axhline(0, color="black", lw=0.8)
+    ax.set_xticks(x + 0.4 - width / 2, datasets, fontsize=7, rotation=15)
+    ax.set_ylabel("% difference to VACO")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    _save(fig, path, extra)
+
+
+def loop_curves(
+    groups: dict[tuple[str, str], Group], path: Path, extra: dict[str, Any]
+) -> list[str]:
+    """Appendix H: the inner loop's weighted BC loss and the outer loop's Q, per VACO group,
+    mean over seeds at each logged step."""
+    vaco = [g for g in groups.values() if g.algo == "vaco"]
+    if not vaco:
+        return ["No VACO runs."]
+    plt = _figure()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+    for g in vaco:
+        for ax, key in zip(axes, ("train/weighted_bc_loss", "train/outer_q"), strict=True):
+            by_step: dict[int, list[float]] = defaultdict(list)
+            for run in g.runs:
+                for row in read_metrics(run / "metrics.jsonl"):
+                    if row.get(key) is not None:
+                        by_step[row["step"]].append(row[key])
+            steps = sorted(by_step)
+            ax.plot(steps, [np.mean(by_step[s]) for s in steps], label=f"{g.dataset} {g.label}")
+    axes[0].set_title("inner loop: weighted BC loss", fontsize=9)
+    axes[1].set_title("outer loop: Q of pi_phi'(s + noise)", fontsize=9)
+    for ax in axes:
+        ax.set_xlabel("update")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=6)
+    _save(fig, path, extra)
+    return [f"![inner and outer loop]({path.name})"]
+
+
+def weight_studies(groups: dict[tuple[str, str], Group], out: Path) -> list[str]:
+    """Appendices F and G for every VACO run on mixed-quality data."""
+    from vaco.analysis.weights import plot_study, study_run
+
+    lines = [
+        "| run | seed | Pearson(w, Q) | Pearson(w, Q - V) | Pearson(episode mean w, return) | weight share by tier | figure |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    found = False
+    for g in sorted(groups.values(), key=lambda g: (g.dataset, g.label)):
+        task = task_name(g.dataset) or g.dataset
+        if g.algo != "vaco" or not any(t in task for t in MIXED_TIERS):
+            continue
+        for run in g.runs:
+            found = True
+            study = study_run(run)
+            name = f"weights-{g.dataset}-{g.label}-seed{study['seed']}.png"
+            plot_study(study, out / name)
+            shares = (
+                ", ".join(f"{k} {v:.2f}" for k, v in study["weight_share_by_tier"].items()) or "-"
+            )
+            lines.append(
+                f"| {g.dataset}/{g.label} | {study['seed']} | {study['pearson_weight_q']:.3f} | "
+                f"{study['pearson_weight_advantage']:.3f} | {study['pearson_episode_weight_return']:.3f} "
+                f"| {shares} | ![]({name}) |"
+            )
+    return lines if found else ["No VACO runs on mixed-quality data."]
+
+
+def wall_times(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """Appendix B: training time per algorithm (per seed, evaluation excluded)."""
+    by_algo: dict[str, list[tuple[float, int]]] = defaultdict(list)
+    for g in groups.values():
+        by_algo[g.label].extend(zip(g.train_time, g.updates, strict=True))
+    lines = [
+        "| algorithm | runs | updates per run | training s per run (median) | updates/s per seed (median) |",
+        "|---|---|---|---|---|",
+    ]
+    for lab in sorted(by_algo, key=_label_order):
+        times = by_algo[lab]
+        seconds = float(np.median([t for t, _ in times]))
+        rate = float(np.median([u / max(t, 1e-9) for t, u in times]))
+        updates = sorted({u for _, u in times})
+        lines.append(
+            f"| {lab} | {len(times)} | {', '.join(map(str, updates))} | {seconds:.1f} | {rate:.0f} |"
+        )
+    return lines
+
+
+def write_report(root: str | Path, out: str | Path | None = None, studies: bool = True) -> Path:
+    """Write report.md, scores.csv and the figures for the runs under ``root`` into ``out``
+    (default ROOT/report); returns the markdown's path."""
+    root = Path(root)
+    out = Path(out) if out else root / "report"
+    groups = collect(root)
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = sorted({len(g.finals) for g in groups.values()})
+    budgets = sorted({json.dumps(g.budget, sort_keys=True) for g in groups.values()})
+    stamps = sorted({s for g in groups.values() for s in g.stamps})
+    here = stamp()
+    extra = {"seeds": "/".join(map(str, seeds)), "runs": root.name}
+    sources = {g.source for g in groups.values()}
+    table, rows = score_table(groups)
+    lines = [
+        f"# Report: {root.name}",
+        "",
+        f"Generated by `vaco report` at commit `{here['commit']}` on `{here['machine']}` from the "
+        f"run outputs under `{root.name}/`; no number below is typed by hand.",
+        "",
+        "- Runs made at: " + "; ".join(f"commit `{c}` on `{m}`" for c, m in stamps),
+        f"- Seeds per cell: {', '.join(map(str, seeds))}",
+        "- Budget: " + "; ".join(budgets),
+        "",
+        "## Normalised scores (Tables 1, 2, 4, 5)",
+        "",
+        "Mean ± std over seeds (ddof 0) of each seed's final evaluation (`final`, with the number "
+        "of seeds) and of each seed's best evaluation during training (`best`). `paper (cited)`: "
+        "the VACO paper's published number for the same task and method (its table in "
+        "brackets), from `vaco/paper_scores.yaml`, never mixed into ours; `Δ`: our final minus "
+        "it. Averages are shown only where every dataset of the row has runs.",
+    ]
+    if any(s != "d4rl" for s in sources) and any(r["paper"] is not None for r in rows):
+        lines += [
+            "",
+            "*Caption: these data are not D4RL's. Datasets of source `vaco` are vaco's own "
+            "recordings (Gymnasium v5 environments, the zoo's SAC policies), and the paper's "
+            "numbers are on D4RL's v2 files at 1M updates; so the `Δ` columns compare different "
+            "data and budgets.*",
+        ]
+    lines += ["", *table, ""]
+    lines += ["## Figure 3: heuristic weightings against VACO", ""]
+    lines += percent_difference_figure(
+        groups, HEURISTICS, "Figure 3: heuristic weightings vs VACO", out / "figure3.png", extra
+    )
+    lines += ["", "## Figure 4: ablations against VACO", ""]
+    lines += percent_difference_figure(
+        groups, ABLATIONS, "Figure 4: ablations vs VACO", out / "figure4.png", extra
+    )
+    lines += ["", "## Appendices F and G: what the meta weights track", ""]
+    lines += weight_studies(groups, out) if studies else ["Skipped (--no-studies)."]
+    lines += ["", "## Appendix H: inner and outer loop", ""]
+    lines += loop_curves(groups, out / "loops.png", extra)
+    lines += ["", "## Appendix B: training time", ""]
+    lines += [
+        "Seconds of training per seed (evaluation and compilation excluded) and updates per second, on the machines above.",
+        "",
+    ]
+    lines += wall_times(groups)
+    buffer = io.StringIO()
+    if rows:
+        writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    write_text(out / "scores.csv", buffer.getvalue())
+    return write_text(out / "report.md", "\n".join(lines) + "\n")
