@@ -73,6 +73,12 @@ class ValueAndPolicy:
             self.value.init(kv, self.obs_dim, self.act_dim), self.policy.init(kp, self.obs_dim)
         )
 
+    def value_update(self, state: Any, batch: Batch, key: jax.Array) -> tuple[Any, Metrics]:
+        """One IQL value step on ``state.critic``, the policy left alone (a value phase)."""
+        del key
+        critic, metrics = self.value.update(state.critic, batch)
+        return state._replace(critic=critic), metrics
+
     def act(self, state: Any, obs: jax.Array) -> jax.Array:
         return self.policy.net.apply(state.policy.params, obs)
 

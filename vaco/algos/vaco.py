@@ -368,13 +368,6 @@ class VACO(ValueAndPolicy):
         new = VACOState(state.critic, policy, meta, state.bilevel_step + 1)
         return new, metrics
 
-    def value_update(
-        self, state: VACOState, batch: Batch, key: jax.Array
-    ) -> tuple[VACOState, Metrics]:
-        del key
-        critic, metrics = self.value.update(state.critic, batch)
-        return state._replace(critic=critic), metrics
-
     def phases(self, steps: int) -> list[Phase[VACOState]]:
         if self.config.schedule == "joint":
 

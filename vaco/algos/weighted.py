@@ -50,13 +50,6 @@ class WeightedBC(ValueAndPolicy):
     def init(self, key: jax.Array) -> IQLState:
         return self.init_iql_state(key)
 
-    def value_update(
-        self, state: IQLState, batch: Batch, key: jax.Array
-    ) -> tuple[IQLState, Metrics]:
-        del key
-        critic, metrics = self.value.update(state.critic, batch)
-        return state._replace(critic=critic), metrics
-
     def weights(self, state: IQLState, batch: Batch) -> jax.Array:
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
         if self.config.weighting == "value":
