@@ -147,11 +147,42 @@ def is_expert(task: str | None, dataset: str) -> bool:
     return (task or dataset).endswith("-expert") and not (task or dataset).endswith("medium-expert")
 
 
-def score_table(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[dict[str, Any]]]:
-    """Markdown lines of the score table and its CSV rows."""
+PAPER_TABLES = {
+    1: "Table 1: locomotion",
+    2: "Table 2: AntMaze",
+    4: "Table 4: Adroit",
+    5: "Table 5: Kitchen",
+}
+
+
+def paper_table(dataset: str) -> int | None:
+    """The paper table whose tasks include ``dataset``'s."""
+    task = task_name(dataset)
+    tables = {e["table"] for (t, _), e in paper_scores().items() if t == task}
+    return min(tables) if tables else None
+
+
+def score_tables(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[dict[str, Any]]]:
+    """One score table per paper table (datasets of no paper table last), and the CSV rows."""
+    by_table: dict[int | None, list[str]] = defaultdict(list)
+    for dataset in sorted({d for d, _ in groups}):
+        by_table[paper_table(dataset)].append(dataset)
+    lines: list[str] = []
+    rows: list[dict[str, Any]] = []
+    for table in sorted(by_table, key=lambda t: (t is None, t or 0)):
+        title = PAPER_TABLES.get(table, "") if table else "Datasets outside the paper's tables"
+        part, part_rows = score_table(groups, by_table[table])
+        lines += [f"### {title}", "", *part, ""]
+        rows += part_rows
+    return lines, rows
+
+
+def score_table(
+    groups: dict[tuple[str, str], Group], datasets: list[str]
+) -> tuple[list[str], list[dict[str, Any]]]:
+    """Markdown lines of the score table of ``datasets`` and its CSV rows."""
     paper = paper_scores()
-    datasets = sorted({d for d, _ in groups})
-    labels = sorted({lab for _, lab in groups}, key=_label_order)
+    labels = sorted({lab for d, lab in groups if d in datasets}, key=_label_order)
     header = ["dataset"]
     for lab in labels:
         header += [f"{lab} final", f"{lab} best"]
@@ -392,7 +423,7 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
     here = stamp()
     extra = {"seeds": "/".join(map(str, seeds)), "runs": root.name}
     sources = {g.source for g in groups.values()}
-    table, rows = score_table(groups)
+    table, rows = score_tables(groups)
     lines = [
         f"# Report: {root.name}",
         "",
