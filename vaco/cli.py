@@ -211,6 +211,8 @@ class Sweep:
     address."""
     retries: int = 2
     """How often a cell whose process died is started again (it resumes)."""
+    gpus_per_cell: float = 0.0
+    """With --ray: GPUs each cell asks for (fractions share a GPU)."""
     dry_run: Flag = False
     """List the cells and exit."""
     quiet: Flag = False
@@ -225,7 +227,13 @@ class Sweep:
                 print(cell.key, cell.options)
             return 0
         report = run_sweep(
-            sweep, self.out, self.workers, self.ray, not self.quiet, max_retries=self.retries
+            sweep,
+            self.out,
+            self.workers,
+            self.ray,
+            not self.quiet,
+            max_retries=self.retries,
+            gpus_per_cell=self.gpus_per_cell,
         )
         print(f"{len(report['done'])} cells finished now; tables: vaco report {report['out']}")
         if report["failed"]:

@@ -421,7 +421,14 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
     budgets = sorted({json.dumps(g.budget, sort_keys=True) for g in groups.values()})
     stamps = sorted({s for g in groups.values() for s in g.stamps})
     here = stamp()
-    extra = {"seeds": "/".join(map(str, seeds)), "runs": root.name}
+    steps = sorted(
+        {s for g in groups.values() for s in (g.budget["steps_per_phase"] or {}).values()}
+    )
+    extra = {
+        "seeds": "/".join(map(str, seeds)),
+        "updates/phase": "/".join(map(str, steps)),
+        "runs": root.name,
+    }
     sources = {g.source for g in groups.values()}
     table, rows = score_tables(groups)
     lines = [

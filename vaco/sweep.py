@@ -263,6 +263,7 @@ def run_sweep(
     progress_bar: bool = True,
     max_retries: int = 2,
     log: Callable[[str], None] = print,
+    gpus_per_cell: float = 0.0,
 ) -> dict[str, Any]:
     """Run every unfinished cell of ``sweep`` into ``out`` (default: the config's ``out``,
     else runs/sweeps/NAME), locally or on Ray. Returns ``{"done": [cell keys], "failed":
@@ -295,7 +296,7 @@ def run_sweep(
 
     try:
         if ray_address is not None:
-            run_on_ray(todo, dirs, ray_address, max_retries, finished)
+            run_on_ray(todo, dirs, ray_address, max_retries, finished, gpus_per_cell)
         else:
             run_locally(todo, dirs, workers, max_retries, finished)
     finally:
@@ -365,10 +366,11 @@ def run_on_ray(
     address: str,
     max_retries: int,
     finished: Callable[[Cell, dict[str, Any] | None, str | None, float], None],
+    gpus_per_cell: float = 0.0,
 ) -> None:
-    """Each cell a Ray task of one CPU (``max_retries``: Ray starts a task again when its
-    worker dies, and the cell resumes from its checkpoint). Cell directories must be on a
-    filesystem every node sees."""
+    """Each cell a Ray task of one CPU and ``gpus_per_cell`` GPUs (``max_retries``: Ray starts
+    a task again when its worker dies, and the cell resumes from its checkpoint). Cell
+    directories must be on a filesystem every node sees."""
     try:
         import ray
     except ImportError as exc:
@@ -382,11 +384,10 @@ def run_on_ray(
             ray.init(num_cpus=len(cores()), include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
-    task = ray.remote(
-        num_cpus=1,
-        max_retries=max_retries,
-        runtime_env={"env_vars": {"XLA_FLAGS": SINGLE_THREAD_FLAGS}},
-    )(_ray_cell)
+    env = {} if gpus_per_cell else {"env_vars": {"XLA_FLAGS": SINGLE_THREAD_FLAGS}}
+    task = ray.remote(num_cpus=1, num_gpus=gpus_per_cell, max_retries=max_retries, runtime_env=env)(
+        _ray_cell
+    )
     started = time.perf_counter()
     pending = {task.remote(str(dirs[c.key])): c for c in cells}
     while pending:
