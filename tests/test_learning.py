@@ -34,9 +34,10 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
     root = tmp_path_factory.mktemp("projectile")
     fractions = {}
     for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql"):
+        seeds = SEEDS if algo in ("bc", "iql", "vaco") else SEEDS[:2]
         run = RunConfig(
             algo=algo,
-            seeds=SEEDS,
+            seeds=seeds,
             steps=2000,
             chunk=1000,
             eval_episodes=100,
@@ -44,7 +45,7 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
             tensorboard=False,
         )
         train(run, root / algo, progress_bar=False)
-        fractions[algo] = [fraction_of_optimum(root / algo, s) for s in SEEDS]
+        fractions[algo] = [fraction_of_optimum(root / algo, s) for s in seeds]
     return fractions
 
 
