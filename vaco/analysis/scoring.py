@@ -15,10 +15,9 @@ import io
 from pathlib import Path
 from typing import Any
 
-import jax
 import numpy as np
 
-from vaco.analysis.weights import pearson, sample_weights
+from vaco.analysis.weights import load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays, load_dataset
 from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
@@ -44,19 +43,7 @@ def score_run(
 ) -> dict[str, Any]:
     """Per-transition and per-episode weights of ``dataset`` (default: the run's own) under
     the meta network of a VACO run (its first seed unless ``seed``)."""
-    from vaco.algos.vaco import VACO
-    from vaco.run import load_run
-
-    stored = load_run(run_dir)
-    run = stored.run
-    if not isinstance(run.algo, VACO):
-        raise VacoError(
-            f"{run_dir}: a {run.run.algo} run has no meta network; score with a vaco run"
-        )
-    seed = run.seeds[0] if seed is None else seed
-    if seed not in run.seeds:
-        raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
-    state = jax.tree_util.tree_map(lambda x: x[run.seeds.index(seed)], stored.carry.state)
+    run, state, seed = load_vaco_seed(run_dir, seed)
     data = run.dataset if dataset is None else load_dataset(dataset)
     if (data.obs_dim, data.act_dim) != (run.dataset.obs_dim, run.dataset.act_dim):
         raise VacoError(

@@ -70,13 +70,12 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
     return {"weight": weights, "q": qs, "advantage": qs - vs, "first_order_advantage": firsts}
 
 
-def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
-    """Correlations of the learned weights of a VACO run (first seed unless ``seed``)."""
+def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tuple[Any, Any, int]:
+    """(run, state, seed) of one seed of a stored VACO run (its first unless ``seed``)."""
     from vaco.run import load_run
 
-    out = Path(out)
-    stored = load_run(out)
-    run, carry = stored.run, stored.carry
+    stored = load_run(Path(out))
+    run = stored.run
     if not isinstance(run.algo, VACO):
         raise VacoError(
             f"{out}: a {run.run.algo} run has no meta network; weights exist only for vaco*"
@@ -85,7 +84,12 @@ def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str,
     if seed not in run.seeds:
         raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
     i = run.seeds.index(seed)
-    state = jax.tree_util.tree_map(lambda x: x[i], carry.state)
+    return run, jax.tree_util.tree_map(lambda x: x[i], stored.carry.state), seed
+
+
+def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
+    """Correlations of the learned weights of a VACO run (first seed unless ``seed``)."""
+    run, state, seed = load_vaco_seed(out, seed)
     dataset = run.dataset
     data = device_arrays(run.prep.apply(dataset))
     per = sample_weights(run.algo, state, data, run.config.batch_size)
