@@ -1,5 +1,5 @@
 # Table 1's classic rows and VACO on two of the zoo's v5 tiers, sized for a 2-core CPU
-# (about an hour): 20k updates per phase, 3 seeds, 10 evaluation episodes every 5k updates.
+# (37 minutes here, with other work on the machine): 20k updates per phase, 3 seeds, 10 evaluation episodes every 5k updates.
 # Record the data first:
 #   vaco data record hopper-medium-replay-v5 --no-minari
 #   vaco data record hopper-medium-expert-v5 --size 100000 --no-minari
@@ -7,6 +7,10 @@ name: table1-v5-cpu
 datasets:
   - datasets/Hopper-v5-medium-replay.hdf5
   - datasets/Hopper-v5-medium-expert.hdf5
-algos: [bc, td3bc, iql, cql, vaco]
+# CQL is left out here: its conservative penalty evaluates both critics at 30 sampled actions
+# per state (about 12 GFLOP per update with three hidden layers), and one single-threaded
+# process on this CPU made 5.8 CQL updates/s against IQL's 180, so 20k updates would take
+# about an hour per cell. configs/table1-v5.yaml has it, for a GPU or a cluster.
+algos: [bc, td3bc, iql, vaco]
 seeds: [0, 1, 2]
 run: {steps: 20000, chunk: 1000, eval_every: 5000, eval_episodes: 10}

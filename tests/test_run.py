@@ -78,6 +78,12 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path: Path) -> None:
         atomic_write(target, fail)
     assert json.loads(target.read_text()) == {"a": 1}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+    mask = os.umask(0o022)
+    try:
+        write_json(target, {"b": 2})
+    finally:
+        os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o644  # not mkstemp's 0600
 
 
 def test_progress_round_trips_through_json() -> None:
