@@ -29,7 +29,9 @@ import numpy as np
 from benchmarks.common import write_result
 from vaco.algos import make_algorithm
 from vaco.data.sampling import Batch
-from vaco.train import machine_id, make_chunk
+from vaco.provenance import machine_id
+from vaco.run import Carry
+from vaco.train import make_chunk
 
 OBS, ACT, BATCH, N_DATA, CHUNK = 11, 3, 256, 100_000, 100
 
@@ -69,13 +71,15 @@ def update_flops(update: object, state: object, data: Batch) -> float:
     return float(cost.get("flops", float("nan")))
 
 
-def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, reps: int) -> dict:
+def time_case(
+    algo_name: str, overrides: dict, phase_index: int, n_seeds: int, reps: int, chunk: int = CHUNK
+) -> dict:
     algo = make_algorithm(algo_name, OBS, ACT, overrides)
-    phase = algo.phases(10 * CHUNK)[phase_index]
+    phase = algo.phases(10 * chunk)[phase_index]
     keys = jax.vmap(jax.random.split)(jnp.stack([jax.random.PRNGKey(s) for s in range(n_seeds)]))
-    carry = {"state": jax.vmap(algo.init)(keys[:, 0]), "key": keys[:, 1]}
+    carry = Carry(jax.vmap(algo.init)(keys[:, 0]), keys[:, 1])
     data = synthetic_data(jax.random.PRNGKey(123))
-    compiled = make_chunk(phase.update, CHUNK, BATCH, n_seeds).lower(carry, data).compile()
+    compiled = make_chunk(phase.update, chunk, BATCH, n_seeds).lower(carry, data).compile()
     flops = update_flops(phase.update, jax.tree_util.tree_map(lambda x: x[0], carry.state), data)
     carry, _ = compiled(carry, data)  # warm-up
     jax.block_until_ready(carry)
@@ -85,7 +89,7 @@ def time_case(algo_name: str, overrides: dict, phase_index: int, n_seeds: int, r
         carry, metrics = compiled(carry, data)
         jax.block_until_ready(metrics)
         times.append(time.perf_counter() - t0)
-    per_seed = CHUNK / float(np.median(times))
+    per_seed = chunk / float(np.median(times))
     return {
         "seeds": n_seeds,
         "updates_per_s_per_seed": per_seed,

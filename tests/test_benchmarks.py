@@ -1,0 +1,29 @@
+"""Tier 2: the benchmark scripts still run (at tiny sizes), so they do not rot unseen."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+
+import pytest
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["throughput", "behaviour", "projectile", "meta_weights", "weight_study", "report", "gpu"],
+)
+def test_benchmark_modules_import(name: str) -> None:
+    importlib.import_module(f"benchmarks.{name}")
+
+
+def test_gpu_benchmark_runs_tiny_on_cpu(tmp_path: Path) -> None:
+    from benchmarks import gpu
+
+    path = gpu.main(["--tiny", "--out", str(tmp_path / "gpu.json")])
+    report = json.loads(path.read_text())
+    assert report["tiny"] and report["commit"] and report["machine"]
+    assert {r["case"] for r in report["updates_per_s"]} == set(gpu.TINY_CASES)
+    assert all(r["updates_per_s_per_seed"] > 0 for r in report["updates_per_s"])
+    assert [(r["seeds"], r["updates"]) for r in report["vaco_runs"]] == [(2, 40)]
+    assert report["evaluation"][0]["episodes"] == 2
