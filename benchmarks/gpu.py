@@ -27,25 +27,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from benchmarks.common import RESULTS
-from benchmarks.throughput import BATCH, synthetic_data, time_case
+from benchmarks.throughput import BATCH, CASES, synthetic_data, time_case
 from vaco.algos import make_algorithm
 from vaco.io import write_json
 from vaco.provenance import machine_id, stamp
 from vaco.run import Carry
 from vaco.train import make_chunk
 
-# (label, algorithm, overrides, phase index): each algorithm's main update
-UPDATES = [
-    ("bc", "bc", {}, 0),
-    ("td3", "td3", {}, 0),
-    ("td3bc", "td3bc", {}, 0),
-    ("iql", "iql", {}, 0),
-    ("cql", "cql", {}, 0),
-    ("bc-awr (policy phase)", "bc-awr", {}, 1),
-    ("vaco bi-level, autodiff", "vaco", {"hypergradient": "autodiff"}, 1),
-    ("vaco bi-level, closed-form", "vaco", {"hypergradient": "closed-form"}, 1),
-    ("vaco-alg2", "vaco-alg2", {}, 0),
-]
+# each algorithm's main update: throughput.py's cases, and CQL
+UPDATES = [c for c in CASES if c[0] != "iql-value-phase"] + [("cql", "cql", {}, 0)]
 
 
 TINY_CASES = ("bc", "iql", "vaco bi-level, autodiff")
