@@ -8,9 +8,10 @@ datasets:
   - datasets/Hopper-v5-medium-replay.hdf5
   - datasets/Hopper-v5-medium-expert.hdf5
 # CQL is left out here: its conservative penalty evaluates both critics at 30 sampled actions
-# per state (about 12 GFLOP per update with three hidden layers), and one single-threaded
-# process on this CPU made 5.8 CQL updates/s against IQL's 180, so 20k updates would take
-# about an hour per cell. configs/table1-v5.yaml has it, for a GPU or a cluster.
+# per state, 14.9 GFLOP per update by XLA's cost analysis against IQL's 0.53, and one
+# single-threaded process on this CPU made 5.8 CQL updates/s against IQL's 180, so 20k
+# updates would take about an hour per cell. configs/table1-v5.yaml has it, for a GPU or a
+# cluster.
 algos: [bc, td3bc, iql, vaco]
 seeds: [0, 1, 2]
 run: {steps: 20000, chunk: 1000, eval_every: 5000, eval_episodes: 10}
