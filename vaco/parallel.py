@@ -23,6 +23,7 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import jax
@@ -44,6 +45,25 @@ class Worker(NamedTuple):
     seeds: list[int]
     core: int
     """The core it is pinned to, or UNPINNED."""
+
+
+def start_worker(directory: Path, core: int, *mode: str) -> subprocess.Popen[bytes]:
+    """``python -m vaco._worker [MODE] DIR CORE`` with single-threaded XLA, its output
+    appended to DIR/worker.log (the one way `vaco.parallel` and `vaco.sweep` start workers)."""
+    flags = (os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
+    with (directory / "worker.log").open("a", encoding="utf-8") as log:
+        return subprocess.Popen(
+            [sys.executable, "-m", "vaco._worker", *mode, str(directory), str(core)],
+            env=dict(os.environ, XLA_FLAGS=flags),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+
+
+def worker_error(directory: Path, default: str) -> str:
+    """The last line a failed worker wrote to DIR/worker.log, without its ``vaco: error:``."""
+    lines = (directory / "worker.log").read_text(encoding="utf-8").strip().splitlines()
+    return lines[-1].removeprefix("vaco: error: ") if lines else default
 
 
 def cores() -> list[int]:
@@ -77,9 +97,10 @@ def _stored_workers(out: RunDir) -> list[Worker]:
     run keeps its groups even on a machine with other cores)."""
     specs = sorted(out.root.glob("workers/g*/worker.yaml"), key=lambda p: int(p.parent.name[1:]))
     groups = [yaml.safe_load(p.read_text(encoding="utf-8"))["run"]["seeds"] for p in specs]
-    pinned = len(groups) <= len(cores()) and all(len(g) == len(groups[0]) for g in groups)
+    available = cores()
+    pinned = len(groups) <= len(available) and all(len(g) == len(groups[0]) for g in groups)
     return [
-        Worker(RunDir(p.parent), g, cores()[i] if pinned else UNPINNED)
+        Worker(RunDir(p.parent), g, available[i] if pinned else UNPINNED)
         for i, (p, g) in enumerate(zip(specs, groups, strict=True))
     ]
 
@@ -96,23 +117,7 @@ def train_in_processes(
         for w in workers:
             spec = yaml.safe_dump(worker_spec(run, out, w.seeds), sort_keys=False)
             write_text(w.dir.worker_spec, spec)
-    env = dict(
-        os.environ, XLA_FLAGS=(os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
-    )
-    procs: list[subprocess.Popen[bytes] | None] = []
-    for w in workers:
-        if w.dir.done.exists():
-            procs.append(None)
-            continue
-        log = (w.dir.root / "worker.log").open("a", encoding="utf-8")
-        procs.append(
-            subprocess.Popen(
-                [sys.executable, "-m", "vaco._worker", str(w.dir.root), str(w.core)],
-                env=env,
-                stdout=log,
-                stderr=subprocess.STDOUT,
-            )
-        )
+    procs = [None if w.dir.done.exists() else start_worker(w.dir.root, w.core) for w in workers]
     _watch(procs, workers, run, progress_bar)
     return _merge(run, workers, out)
 
@@ -144,12 +149,11 @@ def _read_progress(wdir: RunDir) -> Progress | None:
         return None
 
 
-def _show(bar: Any, states: list[Progress | None], run: Run, n: int) -> None:
+def _show(bar: Any, states: list[Progress | None], phases: list[Any], run: Run, n: int) -> None:
     """Advance the bar to the slowest worker; redraw only when its step changes."""
     known = [p for p in states if p is not None]
     if len(known) < len(states):
         return
-    phases = run.phases()
     slowest = min(known, key=lambda p: p.global_step)
     if slowest.global_step == bar.n:
         return
@@ -182,16 +186,14 @@ def _watch(procs: list[Any], workers: list[Worker], run: Run, progress_bar: bool
         while True:
             codes = [p.poll() if p is not None else 0 for p in procs]
             if bar is not None:
-                _show(bar, [_read_progress(w.dir) for w in workers], run, len(workers))
+                _show(bar, [_read_progress(w.dir) for w in workers], phases, run, len(workers))
             failed = [i for i, c in enumerate(codes) if c not in (None, 0)]
             if failed:
                 for p in procs:
                     if p is not None and p.poll() is None:
                         p.kill()
                 wdir = workers[failed[0]].dir.root
-                lines = (wdir / "worker.log").read_text(encoding="utf-8").strip().splitlines()
-                last = lines[-1] if lines else "no output"
-                raise VacoError(f"worker {wdir.name} failed: {last.removeprefix('vaco: error: ')}")
+                raise VacoError(f"worker {wdir.name} failed: {worker_error(wdir, 'no output')}")
             if all(c == 0 for c in codes):
                 missing = [w.dir.root.name for w in workers if not w.dir.done.exists()]
                 if missing:

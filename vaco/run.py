@@ -165,6 +165,10 @@ class RunDir:
         for name, file in RUN_FILES.items():
             object.__setattr__(self, name, self.root / file)
 
+    def has_checkpoint(self) -> bool:
+        """A checkpoint of its own, or of a worker in processes mode (a run to resume)."""
+        return self.checkpoint.exists() or any(self.root.glob("workers/g*/checkpoint.npz"))
+
     def policy(self, seed: int) -> Path:
         return self.root / f"policy_seed{seed}.npz"
 

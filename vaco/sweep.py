@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import subprocess
 import sys
 import time
@@ -35,7 +34,7 @@ from typing import Any
 import yaml
 
 from vaco.errors import VacoError
-from vaco.io import write_text
+from vaco.io import read_config, write_text
 from vaco.run import RunConfig, RunDir
 
 CELL_FILE = "cell.yaml"
@@ -140,9 +139,7 @@ class SweepConfig:
 
     @classmethod
     def load(cls, path: str | Path) -> SweepConfig:
-        from vaco.cli import load_yaml
-
-        return cls.from_dict(load_yaml(str(path)), str(path))
+        return cls.from_dict(read_config(path), str(path))
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -234,9 +231,7 @@ def run_or_resume(
     run_dir = RunDir(out)
     if run_dir.result.exists():
         return json.loads(run_dir.result.read_text(encoding="utf-8")), False
-    resume = run_dir.config.exists() and (
-        run_dir.checkpoint.exists() or any(out.glob("workers/g*/checkpoint.npz"))
-    )
+    resume = run_dir.config.exists() and run_dir.has_checkpoint()
     if run_dir.config.exists() and not resume:
         # stopped before its first checkpoint: nothing to keep
         for path in (run_dir.config, run_dir.dataset, run_dir.metrics):
@@ -314,14 +309,11 @@ def run_locally(
 ) -> None:
     """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
-    from vaco.parallel import SINGLE_THREAD_FLAGS, UNPINNED, cores
+    from vaco.parallel import UNPINNED, cores, start_worker, worker_error
 
     available = cores()
     slots = workers or len(available)
     pinned = slots <= len(available)
-    env = dict(
-        os.environ, XLA_FLAGS=(os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
-    )
     queue = list(cells)
     running: dict[int, tuple[Cell, subprocess.Popen[bytes], float, int]] = {}
     tries: dict[str, int] = {}
@@ -331,13 +323,7 @@ def run_locally(
             slot, cell = free.pop(0), queue.pop(0)
             directory = dirs[cell.key]
             core = available[slot % len(available)] if pinned else UNPINNED
-            log = (directory / "worker.log").open("a", encoding="utf-8")
-            proc = subprocess.Popen(
-                [sys.executable, "-m", "vaco._worker", "--cell", str(directory), str(core)],
-                env=env,
-                stdout=log,
-                stderr=subprocess.STDOUT,
-            )
+            proc = start_worker(directory, core, "--cell")
             write_text(directory / "worker.pid", f"{proc.pid}\n")
             running[slot] = (cell, proc, time.perf_counter(), core)
         time.sleep(0.2)
@@ -355,9 +341,7 @@ def run_locally(
                 tries[cell.key] = tries.get(cell.key, 0) + 1
                 queue.insert(0, cell)  # killed by a signal: resume it first
             else:
-                lines = (directory / "worker.log").read_text(encoding="utf-8").strip().splitlines()
-                why = lines[-1].removeprefix("vaco: error: ") if lines else f"exit {code}"
-                finished(cell, None, why, took)
+                finished(cell, None, worker_error(directory, f"exit {code}"), took)
 
 
 def run_on_ray(

@@ -278,7 +278,7 @@ def _open_run(config: RunConfig | None, out: RunDir, resume: bool) -> Run:
                 f"--resume continues {out.root} as it was configured; {', '.join(diff)}; "
                 "drop those settings or train into a new --out"
             )
-        if not out.checkpoint.exists() and not any(out.root.glob("workers/g*/checkpoint.npz")):
+        if not out.has_checkpoint():
             raise VacoError(
                 f"{out.checkpoint}: no checkpoint yet (the run was stopped before its first); "
                 f"delete {out.root} and start it again"
