@@ -21,6 +21,7 @@ from typing import Annotated, Any
 import tyro
 
 from vaco.errors import VacoError
+from vaco.io import read_config
 from vaco.run import RunConfig, Seeds
 
 Flag = Annotated[bool, tyro.conf.FlagCreatePairsOff]
@@ -40,23 +41,6 @@ def _print_table(result: dict[str, Any]) -> None:
         )
     elif "return_mean" in result:
         print(f"return: {result['return_mean']:.3f} ± {result['return_std']:.3f}")
-
-
-def load_yaml(path: str) -> dict[str, Any]:
-    import yaml
-
-    p = Path(path)
-    if not p.exists():
-        raise VacoError(f"{path}: no such config file")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
-    except yaml.YAMLError as exc:
-        raise VacoError(
-            f"{path}: not valid YAML ({exc.__class__.__name__}); fix the syntax"
-        ) from exc
-    if not isinstance(data, dict):
-        raise VacoError(f"{path}: expected a mapping of settings at the top level")
-    return data
 
 
 def parse_sets(items: Sequence[str]) -> dict[str, str]:
@@ -555,7 +539,7 @@ def train_defaults(argv: Sequence[str]) -> Train:
             )
         return Train(run=stored_config(run_dir))
     if known.config:
-        return Train(run=RunConfig.from_dict(load_yaml(known.config)))
+        return Train(run=RunConfig.from_dict(read_config(known.config)))
     return Train()
 
 

@@ -43,6 +43,24 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[Path], object]) 
     return path
 
 
+def read_config(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A YAML config file's top-level mapping (``yaml.safe_load``), or a one-line error."""
+    import yaml
+
+    p = Path(path)
+    if not p.exists():
+        raise VacoError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
+    except yaml.YAMLError as exc:
+        raise VacoError(
+            f"{path}: not valid YAML ({exc.__class__.__name__}); fix the syntax"
+        ) from exc
+    if not isinstance(data, dict):
+        raise VacoError(f"{path}: expected a mapping of settings at the top level")
+    return data
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

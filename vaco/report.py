@@ -21,6 +21,7 @@ Every file is stamped with the runs' commits and machines, the number of seeds a
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import re
@@ -134,7 +135,9 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
     return groups
 
 
+@functools.cache
 def paper_scores() -> dict[tuple[str, str], dict[str, Any]]:
+    """The cited numbers by (task, paper row), read once."""
     data = yaml.safe_load(PAPER_SCORES.read_text(encoding="utf-8"))
     return {(e["task"], e["row"]): e for e in data["scores"]}
 
