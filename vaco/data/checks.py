@@ -56,7 +56,8 @@ def discounted_returns(
     An episode that ends without a terminal (a timeout, or the end of the file) is cut, not
     ended: its last row bootstraps with the episode's mean reward as if it went on forever,
     ``r_mean / (1 - gamma)``, the stationary guess that keeps late rows comparable to early
-    ones. Episodes ending in a terminal add nothing after it.
+    ones. Nothing is added after a terminal row, at an episode's end or inside it (AntMaze's
+    goal rows are terminal while the trajectory goes on).
     """
     n = len(rewards)
     out = np.zeros(n, np.float64)
@@ -66,7 +67,7 @@ def discounted_returns(
         tail = 0.0 if terminals[end - 1] else float(r.mean()) / (1.0 - discount)
         g = tail
         for t in range(end - begin - 1, -1, -1):
-            g = r[t] + discount * g
+            g = r[t] + (0.0 if terminals[begin + t] else discount * g)
             out[begin + t] = g
     return out
 

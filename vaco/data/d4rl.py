@@ -9,6 +9,7 @@ that other tools still read them as plain D4RL files.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from pathlib import Path
@@ -25,6 +26,7 @@ from vaco.data.dataset import (
     episode_starts_from_flags,
     validate_arrays,
 )
+from vaco.data.domains import d4rl_eval_env, domain_of
 from vaco.errors import VacoError
 from vaco.io import atomic_write
 
@@ -33,11 +35,15 @@ VACO_FORMAT_VERSION = 1
 VACO_ATTRS = ("env_id", "ref_min_score", "ref_max_score", "tier")
 
 
-def read_hdf5(path: str | os.PathLike[str]) -> Dataset:
+def read_hdf5(path: str | os.PathLike[str], env: str | None = None) -> Dataset:
     """Load a D4RL-layout hdf5 file (D4RL's own, or one vaco recorded).
 
     Episodes end at every ``terminals`` or ``timeouts`` row and at the end of the file, so no
-    transition crosses an episode boundary.
+    transition crosses an episode boundary. In AntMaze (found from ``env``, the file's
+    ``env_id`` or its name) terminals are the rows with reward 1 and episodes end at
+    timeouts only: a goal row does not bootstrap, but the trajectory goes on
+    (`vaco.data.domains`). D4RL files of AntMaze, Adroit and Kitchen get their evaluation env
+    from their name (`vaco.data.domains.d4rl_eval_env`).
 
     When the file has ``next_observations`` every row is kept as stored. When it does not, the
     next state of row ``i`` is row ``i + 1`` of the same episode, and the last row of each
@@ -80,19 +86,34 @@ def read_hdf5(path: str | os.PathLike[str]) -> Dataset:
     validate_arrays(
         name, {**raw, "next_observations": raw.get("next_observations", raw["observations"])}
     )
-    raw["timeouts"] = np.where(raw["terminals"] > 0, 0.0, raw["timeouts"]).astype(np.float32)
-    arrays = raw if has_next else _shift_next_observations(name, raw)
+    info = _info_from_attrs(name, path, attrs)
+    domain = domain_of(env, info.env_id, path.name)
+    if domain.terminals_from_reward:
+        raw["terminals"] = (raw["rewards"] > 0).astype(np.float32)
+    ends_at_terminals = domain.episodes_end_at_terminals
+    if ends_at_terminals:  # else a goal row may also be the last of its trajectory
+        raw["timeouts"] = np.where(raw["terminals"] > 0, 0.0, raw["timeouts"]).astype(np.float32)
+    arrays = raw if has_next else _shift_next_observations(name, raw, ends_at_terminals)
+    ends = arrays["terminals"] if ends_at_terminals else np.zeros_like(arrays["terminals"])
+    extra = {**info.extra, "domain": domain.name}
+    known = d4rl_eval_env(path.name)
+    if info.env_id is None and known is not None:
+        info = dataclasses.replace(info, env_id=known[0])
+        extra["eval_env"] = {"id": known[0], "kwargs": known[1], "max_episode_steps": None}
     return Dataset(
         **arrays,
-        episode_starts=episode_starts_from_flags(arrays["terminals"], arrays["timeouts"]),
-        info=_info_from_attrs(name, path, attrs),
+        episode_starts=episode_starts_from_flags(ends, arrays["timeouts"]),
+        info=dataclasses.replace(info, extra=extra),
     )
 
 
-def _shift_next_observations(name: str, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Build next_observations from the following row within each episode (see `read_hdf5`)."""
+def _shift_next_observations(
+    name: str, raw: dict[str, np.ndarray], ends_at_terminals: bool = True
+) -> dict[str, np.ndarray]:
+    """Build next_observations from the following row within each episode (see `read_hdf5`).
+    Without ``ends_at_terminals`` a terminal row continues into the next row (AntMaze)."""
     obs, terminals, timeouts = raw["observations"], raw["terminals"], raw["timeouts"]
-    is_last = (terminals > 0) | (timeouts > 0)
+    is_last = ((terminals > 0) & ends_at_terminals) | (timeouts > 0)
     is_last[-1] = True
     next_obs = np.empty_like(obs)
     next_obs[:-1] = obs[1:]

@@ -7,12 +7,14 @@ and the machine has network. Minari is an optional extra: ``pip install 'vaco[mi
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from typing import Any
 
 import numpy as np
 
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo, as_float32
+from vaco.data.domains import domain_of, flatten_observation
 from vaco.errors import VacoError
 
 
@@ -33,14 +35,17 @@ def is_local_minari_id(spec: str) -> bool:
     return spec in minari.list_local_datasets()
 
 
-def read_minari(dataset_id: str, download: bool = True) -> Dataset:
+def read_minari(dataset_id: str, download: bool = True, env: str | None = None) -> Dataset:
     """Flatten every episode of a Minari dataset into transitions.
 
     Minari stores ``T + 1`` observations per episode of ``T`` steps: row ``t`` is the state
     before step ``t`` and row ``t + 1`` the state after it, so ``s = obs[:-1]`` and
-    ``s' = obs[1:]``. Terminations and truncations map to vaco's terminals and timeouts.
-    Values are cast to float32. The environment id and reference scores come from the
-    dataset's metadata (the evaluation env spec when present).
+    ``s' = obs[1:]``. Terminations and truncations map to vaco's terminals and timeouts,
+    except where the domain derives terminals from the reward (AntMaze; see
+    `vaco.data.domains`). Dict observations are flattened in the domain's order. Values are
+    cast to float32. The environment, its keyword arguments and the reference scores come
+    from the dataset's metadata (the evaluation env spec when present); ``env`` names the
+    evaluation env when the caller chose one, and helps find the domain.
     """
     minari = _minari()
     try:
@@ -50,14 +55,18 @@ def read_minari(dataset_id: str, download: bool = True) -> Dataset:
             f"{dataset_id}: could not load Minari dataset ({type(exc).__name__}: {exc}); "
             "check the id with `minari list local` / `minari list remote`, or your network"
         ) from exc
+    info = _info(dataset_id, ds)
+    domain = domain_of(env, info.env_id, dataset_id)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in TRANSITION_KEYS}
     starts, count = [], 0
     for ep in ds.iterate_episodes():
         obs = ep.observations
+        if isinstance(obs, dict):
+            obs = flatten_observation(obs, domain.obs_keys, dataset_id, batched=True)
         if not isinstance(obs, np.ndarray):
             raise VacoError(
                 f"{dataset_id}: observations are a {type(obs).__name__}, not an array; "
-                "vaco supports Box observation spaces (flatten dict observations first)"
+                "vaco supports Box and dict-of-Box observation spaces"
             )
         t = len(ep.actions)
         if t == 0:
@@ -68,7 +77,8 @@ def read_minari(dataset_id: str, download: bool = True) -> Dataset:
         parts["next_observations"].append(as_float32(dataset_id, "next_observations", obs[1:]))
         parts["actions"].append(as_float32(dataset_id, "actions", ep.actions))
         parts["rewards"].append(as_float32(dataset_id, "rewards", ep.rewards))
-        parts["terminals"].append(as_float32(dataset_id, "terminals", ep.terminations))
+        ends = np.asarray(ep.rewards) > 0 if domain.terminals_from_reward else ep.terminations
+        parts["terminals"].append(as_float32(dataset_id, "terminals", ends))
         parts["timeouts"].append(as_float32(dataset_id, "timeouts", ep.truncations))
     if not starts:
         raise VacoError(f"{dataset_id}: the Minari dataset has no steps; record some episodes")
@@ -76,24 +86,39 @@ def read_minari(dataset_id: str, download: bool = True) -> Dataset:
     arrays["timeouts"] = np.where(arrays["terminals"] > 0, 0.0, arrays["timeouts"]).astype(
         np.float32
     )
+    extra = {**info.extra, "domain": domain.name, "obs_keys": domain.obs_keys}
     return Dataset(
-        **arrays, episode_starts=np.asarray(starts, np.int64), info=_info(dataset_id, ds)
+        **arrays,
+        episode_starts=np.asarray(starts, np.int64),
+        info=dataclasses.replace(info, extra=extra),
     )
+
+
+def _env_spec(value: Any) -> dict[str, Any] | None:
+    """``{"id", "kwargs", "max_episode_steps"}`` of a stored env spec (Minari keeps the JSON
+    that `recover_environment` rebuilds), or None."""
+    if isinstance(value, str):
+        try:
+            spec = json.loads(value)
+        except ValueError:
+            return None
+    elif value is not None:
+        spec = {k: getattr(value, k, None) for k in ("id", "kwargs", "max_episode_steps")}
+    else:
+        return None
+    if not isinstance(spec, dict) or not spec.get("id"):
+        return None
+    return {
+        "id": str(spec["id"]),
+        "kwargs": dict(spec.get("kwargs") or {}),
+        "max_episode_steps": spec.get("max_episode_steps"),
+    }
 
 
 def _info(dataset_id: str, ds: Any) -> DatasetInfo:
     meta = dict(ds.storage.metadata)
-
-    def spec_id(key: str) -> str | None:
-        value = meta.get(key)
-        if isinstance(value, str):
-            try:
-                return str(json.loads(value)["id"])
-            except (ValueError, KeyError):
-                return None
-        return getattr(value, "id", None)
-
-    env_id = spec_id("eval_env_spec") or spec_id("env_spec")
+    eval_env = _env_spec(meta.get("eval_env_spec")) or _env_spec(meta.get("env_spec"))
+    env_id = None if eval_env is None else eval_env["id"]
     ref_min, ref_max = meta.get("ref_min_score"), meta.get("ref_max_score")
     return DatasetInfo(
         name=dataset_id,
@@ -105,6 +130,7 @@ def _info(dataset_id: str, ds: Any) -> DatasetInfo:
         extra={
             "algorithm_name": meta.get("algorithm_name"),
             "minari_version": meta.get("minari_version"),
+            "eval_env": eval_env,
         },
     )
 

@@ -37,6 +37,9 @@ class Preprocessing:
     reward_shift: float
     action_low: list[float]
     action_high: list[float]
+    obs_keys: list[str] | None = None
+    """The order dict observations were flattened in (`vaco.data.domains`); evaluation
+    flattens the environment's observations the same way. None: array observations."""
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
         mean = np.asarray(self.obs_mean, np.float32)
@@ -121,6 +124,7 @@ def fit_preprocessing(
         mean = np.zeros(dataset.obs_dim, np.float32)
         std = np.ones(dataset.obs_dim, np.float32)
     mode = resolve_reward_mode(reward_mode, dataset)
+    keys = dataset.info.extra.get("obs_keys")
     scale, shift = 1.0, 0.0
     if mode == "locomotion":
         returns = dataset.episode_returns
@@ -141,4 +145,5 @@ def fit_preprocessing(
         reward_shift=shift,
         action_low=[float(x) for x in low],
         action_high=[float(x) for x in high],
+        obs_keys=None if keys is None else list(keys),
     )

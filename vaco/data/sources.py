@@ -52,17 +52,18 @@ BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {
 }
 
 
-def load_dataset(spec: str, download: bool = True) -> Dataset:
-    """Load ``spec``: a built-in name, a path to a D4RL-layout hdf5 file, or a Minari id."""
+def load_dataset(spec: str, download: bool = True, env: str | None = None) -> Dataset:
+    """Load ``spec``: a built-in name, a path to a D4RL-layout hdf5 file, or a Minari id.
+    ``env``, the evaluation env a run names, also tells the readers the domain."""
     if spec in BUILTIN_DATASETS:
         return BUILTIN_DATASETS[spec]()
     path = Path(spec)
     if path.exists() or path.suffix in (".hdf5", ".h5"):
-        return read_hdf5(path)
+        return read_hdf5(path, env)
     if is_local_minari_id(spec):
-        return read_minari(spec, download=False)
+        return read_minari(spec, download=False, env=env)
     if "/" in spec or "-v" in spec:
-        return read_minari(spec, download=download)
+        return read_minari(spec, download=download, env=env)
     raise VacoError(
         f"{spec}: not a file, a built-in dataset ({', '.join(BUILTIN_DATASETS)}) or a Minari id; "
         "check the spelling"

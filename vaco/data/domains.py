@@ -1,0 +1,251 @@
+"""Per-domain conventions for D4RL's domains, each with its source, in one table (`DOMAINS`).
+
+A dataset's domain is found from its environment id or name (`domain_of`): ``antmaze``,
+``adroit`` (pen, door, hammer, relocate), ``kitchen``, ``locomotion`` (hopper, halfcheetah,
+walker2d, ant) or ``generic`` for anything else. Every run stores the conventions it used in
+its ``config.yaml`` (``domain``) and ``dataset.json`` (observation order, evaluation env).
+
+**Observations.** AntMaze and Kitchen have dict observations in Minari and in
+gymnasium-robotics. vaco flattens them in the domain's ``obs_keys`` order, the same order at
+load and at evaluation, and stores the order in ``dataset.json``:
+
+- AntMaze: ``achieved_goal`` (x, y) then ``observation`` (the other 13 qpos and 14 qvel).
+  This is D4RL's 29-dimensional antmaze observation (qpos then qvel; qpos starts with x, y),
+  and the split Minari's AntMaze ports record as ``infos/qpos`` and ``infos/qvel``. The goal
+  is not an input, as in D4RL: evaluation fixes it per maze.
+- Kitchen: ``observation`` only (robot qpos 9, robot qvel 9, object qpos 21, object qvel
+  20). The goal is the dataset's fixed task list, the same in every episode, so it carries no
+  information. This is Minari's 59-dimensional layout, not D4RL's 60 (qpos and goal only).
+
+**Episode ends and bootstrapping** (`terminals_from_reward`, `episodes_end_at_terminals`).
+D4RL's AntMaze v2 files set ``terminals = 1`` exactly where the sparse reward is 1 (the ant
+within 0.5 of the goal), while the trajectory goes on; IQL and CORL bootstrap every other
+row. Minari's ports record a continuing task with no terminations. vaco follows the files
+the papers used: in AntMaze a row with reward 1 does not bootstrap (terminal), every other
+row does, truncations (timeouts) bootstrap, and episodes end at timeouts only.
+Adroit and Kitchen keep their files' flags as given.
+
+**Evaluation** (`eval_env_kwargs`). Scores are D4RL's: AntMaze ends an episode at the goal
+(``continuing_task=False``), so its return is 1 on success and 0 otherwise, and the
+normalised score is the success rate in percent (D4RL's reference 0 and 1). Kitchen removes
+each task once done and stops when all are (``remove_task_when_completed``,
+``terminate_on_tasks_completed``), so its return counts tasks completed out of 4, in
+280 steps (D4RL's kitchen limit). Minari's evaluation specs are continuing tasks that
+accumulate reward at the goal, so where a domain changes the evaluation env the reference
+scores are D4RL's table, not the Minari metadata's. Adroit evaluates as recorded.
+
+**Algorithm settings** (`algo_defaults`): IQL's per-domain choices (Kostrikov et al., 2021,
+Appendix B): expectile 0.9 and inverse temperature 10 for AntMaze; inverse temperature 0.5
+for Kitchen and Adroit (IQL's policy dropout there is not implemented). They apply to every
+algorithm whose config has the field, unless the run sets it.
+
+**Protocol**: 100 evaluation episodes for AntMaze (the paper's Table 2, 5 seeds); 10 for
+Adroit and Kitchen (Tables 4 and 5, 3 seeds); 10 elsewhere.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from vaco.data.scores import env_family
+from vaco.errors import VacoError
+
+SuccessMetric = Literal["none", "success", "tasks"]
+"""How an episode's success is read from its infos: ``success`` (any step's
+``info["success"]``), ``tasks`` (Kitchen's ``episode_task_completions``, counted)."""
+
+
+@dataclass(frozen=True)
+class Domain:
+    """One domain's conventions (see the module docstring for the sources)."""
+
+    name: str
+    obs_keys: tuple[str, ...] | None = None
+    """Flattening order of dict observations; None: observations are arrays."""
+    terminals_from_reward: bool = False
+    """Terminal where the reward is positive, whatever the file says (AntMaze)."""
+    episodes_end_at_terminals: bool = True
+    """Whether a terminal row ends its episode (not in AntMaze: the trajectory goes on)."""
+    eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments that make the evaluation environment D4RL's."""
+    eval_max_steps: int | None = None
+    """Episode limit of the evaluation environment; None: the environment's own."""
+    algo_defaults: dict[str, Any] = field(default_factory=dict)
+    """Algorithm config fields set for this domain unless a run sets them."""
+    eval_episodes: int = 10
+    paper_seeds: int = 5
+    success: SuccessMetric = "none"
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+DOMAINS: dict[str, Domain] = {
+    "generic": Domain("generic"),
+    "locomotion": Domain("locomotion"),
+    "antmaze": Domain(
+        "antmaze",
+        obs_keys=("achieved_goal", "observation"),
+        terminals_from_reward=True,
+        episodes_end_at_terminals=False,
+        eval_env_kwargs={"continuing_task": False, "reset_target": False},
+        algo_defaults={"expectile": 0.9, "beta": 10.0},
+        eval_episodes=100,
+        paper_seeds=5,
+        success="success",
+    ),
+    "adroit": Domain(
+        "adroit",
+        algo_defaults={"beta": 0.5},
+        eval_episodes=10,
+        paper_seeds=3,
+        success="success",
+    ),
+    "kitchen": Domain(
+        "kitchen",
+        obs_keys=("observation",),
+        eval_env_kwargs={"remove_task_when_completed": True, "terminate_on_tasks_completed": True},
+        eval_max_steps=280,
+        algo_defaults={"beta": 0.5},
+        eval_episodes=10,
+        paper_seeds=3,
+        success="tasks",
+    ),
+}
+
+_FAMILY_DOMAIN = {
+    "hopper": "locomotion",
+    "halfcheetah": "locomotion",
+    "walker2d": "locomotion",
+    "ant": "locomotion",
+    "antmaze": "antmaze",
+    "pen": "adroit",
+    "door": "adroit",
+    "hammer": "adroit",
+    "relocate": "adroit",
+    "kitchen": "kitchen",
+}
+
+
+def domain_of(*names: str | None) -> Domain:
+    """The domain of the first name (env id, dataset id or file name) that has one."""
+    for name in names:
+        family = env_family(name)
+        if family is not None:
+            return DOMAINS[_FAMILY_DOMAIN[family]]
+    return DOMAINS["generic"]
+
+
+# --- dict observations ------------------------------------------------------------------
+def _leaves(value: Any, path: str) -> list[tuple[str, np.ndarray]]:
+    if isinstance(value, dict):
+        return [leaf for key in sorted(value) for leaf in _leaves(value[key], f"{path}/{key}")]
+    return [(path, np.asarray(value))]
+
+
+def flatten_observation(
+    obs: Any, keys: tuple[str, ...] | None, name: str, batched: bool = False
+) -> np.ndarray:
+    """A dict observation as one float32 array: ``keys`` in order, nested dicts under a key
+    in sorted key order, each part flattened over its trailing axes (all but the first when
+    ``batched``, for a leading time axis). Arrays pass through as float32.
+    """
+    if not isinstance(obs, dict):
+        return np.asarray(obs, np.float32)
+    if keys is None:
+        raise VacoError(
+            f"{name}: dict observations ({', '.join(sorted(obs))}) but no flattening order is "
+            "known for this domain; flatten them into a Box dataset first"
+        )
+    missing = [k for k in keys if k not in obs]
+    if missing:
+        raise VacoError(
+            f"{name}: dict observations lack {missing} (have {sorted(obs)}); "
+            "this is not the layout of D4RL's Minari ports"
+        )
+    parts = [leaf for key in keys for _, leaf in _leaves(obs[key], key)]
+    flat = [p.reshape(len(p), -1) if batched else p.reshape(-1) for p in parts]
+    return np.concatenate(flat, axis=-1).astype(np.float32)
+
+
+# --- D4RL files of these domains --------------------------------------------------------
+D4RL_ANTMAZE_ENVS = {
+    "umaze": "AntMaze_UMaze-v4",
+    "umaze-diverse": "AntMaze_UMaze-v4",
+    "medium-play": "AntMaze_Medium-v4",
+    "medium-diverse": "AntMaze_Medium_Diverse_GR-v4",
+    "large-play": "AntMaze_Large-v4",
+    "large-diverse": "AntMaze_Large_Diverse_GR-v4",
+}
+"""gymnasium-robotics environments of D4RL's AntMaze datasets (those Minari's ports use)."""
+
+ADROIT_ENVS = {
+    "pen": "AdroitHandPen-v1",
+    "door": "AdroitHandDoor-v1",
+    "hammer": "AdroitHandHammer-v1",
+    "relocate": "AdroitHandRelocate-v1",
+}
+
+KITCHEN_TASKS = {
+    "complete": ["microwave", "kettle", "light switch", "slide cabinet"],
+    "partial": ["microwave", "kettle", "light switch", "slide cabinet"],
+    "mixed": ["microwave", "kettle", "bottom burner", "light switch"],
+}
+"""The four goal tasks of each D4RL kitchen dataset."""
+
+_R, _G = "r", "g"
+ANTMAZE_EVAL_MAPS = {
+    "umaze": [
+        [1, 1, 1, 1, 1],
+        [1, 0, 0, _R, 1],
+        [1, 0, 1, 1, 1],
+        [1, 0, 0, _G, 1],
+        [1, 1, 1, 1, 1],
+    ],
+    "medium": [
+        [1, 1, 1, 1, 1, 1, 1, 1],
+        [1, _R, 0, 1, 1, 0, 0, 1],
+        [1, 0, 0, 1, 0, 0, 0, 1],
+        [1, 1, 0, 0, 0, 1, 1, 1],
+        [1, 0, 0, 1, 0, 0, 0, 1],
+        [1, 0, 1, 0, 0, 1, 0, 1],
+        [1, 0, 0, 0, 1, 0, _G, 1],
+        [1, 1, 1, 1, 1, 1, 1, 1],
+    ],
+    "large": [
+        [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1],
+        [1, _R, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1],
+        [1, 0, 1, 1, 0, 1, 0, 1, 0, 1, 0, 1],
+        [1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1],
+        [1, 0, 1, 1, 1, 1, 0, 1, 1, 1, 0, 1],
+        [1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 0, 1],
+        [1, 1, 0, 1, 0, 1, 0, 1, 0, 1, 1, 1],
+        [1, 0, 0, 1, 0, 0, 0, 1, 0, _G, 0, 1],
+        [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1],
+    ],
+}
+"""D4RL's evaluation mazes: one reset cell ``r`` and one goal cell ``g`` per maze size (the
+start and goal D4RL's AntMaze evaluation uses; the same maps are in Minari's ports' eval
+specs)."""
+
+
+def d4rl_eval_env(name: str) -> tuple[str, dict[str, Any]] | None:
+    """The evaluation env id and kwargs for a D4RL file of these domains, from its name
+    (``antmaze-medium-play-v2.hdf5``, ``pen-human-v1``, ``kitchen-mixed-v0``), else None."""
+    stem = re.sub(r"\.(hdf5|h5)$", "", name.lower().split("/")[-1])
+    stem = re.sub(r"-v\d+$", "", stem)
+    for task, env_id in D4RL_ANTMAZE_ENVS.items():
+        if stem == f"antmaze-{task}":
+            size = task.split("-")[0]
+            return env_id, {"maze_map": ANTMAZE_EVAL_MAPS[size], "reward_type": "sparse"}
+    for task, env_id in ADROIT_ENVS.items():
+        if stem.startswith(f"{task}-"):
+            return env_id, {}
+    for tier, tasks in KITCHEN_TASKS.items():
+        if stem == f"kitchen-{tier}":
+            return "FrankaKitchen-v1", {"tasks_to_complete": list(tasks)}
+    return None
