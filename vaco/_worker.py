@@ -45,6 +45,7 @@ def main(argv: list[str]) -> int:
     try:
         spec = yaml.safe_load(out.worker_spec.read_text(encoding="utf-8"))
         run = Run(RunConfig.from_dict(spec["run"]), Preprocessing.from_dict(spec["preprocessing"]))
+        run.tuning = spec.get("tuning") or {}
         train_loop(run, out, resume=out.checkpoint.exists(), progress_bar=False)
         write_text(out.done, "done\n")
     except VacoError as exc:

@@ -41,6 +41,9 @@ def _print_table(result: dict[str, Any]) -> None:
         )
     elif "return_mean" in result:
         print(f"return: {result['return_mean']:.3f} ± {result['return_std']:.3f}")
+    if "success_mean" in result:
+        what = "tasks completed" if result["success_metric"] == "tasks" else "success rate"
+        print(f"{what}: {result['success_mean']:.3f} ± {result['success_std']:.3f}")
 
 
 def parse_sets(items: Sequence[str]) -> dict[str, str]:

@@ -4,25 +4,52 @@ of them (and for every seed at once).
 Environment seeds are deterministic and never shared: episode ``k`` of training seed ``s``
 resets with ``vaco.seeding.reset_seed(Stream.EVAL_RESET, s, k)``. The projectile toy is
 evaluated as the paper does, at evenly spaced heights.
+
+An `EvalEnv` names the environment with its keyword arguments (a Minari dataset's stored
+evaluation spec, or ``--env``), the order in which dict observations are flattened, and the
+success metric of its domain (`vaco.data.domains`). AntMaze, Adroit and Kitchen come from
+gymnasium-robotics, the ``vaco[robotics]`` extra.
 """
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Callable
-from typing import Any
+from dataclasses import asdict, dataclass, field
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 
 import vaco.envs  # noqa: F401  (registers vaco's environments)
+from vaco.data.domains import SuccessMetric, flatten_observation
 from vaco.envs import projectile
 from vaco.errors import VacoError
 from vaco.seeding import Stream, reset_seed
 
+ROBOTICS_PREFIXES = ("AntMaze", "PointMaze", "Adroit", "FrankaKitchen", "Fetch", "HandManipulate")
+"""Environment ids that gymnasium-robotics registers."""
+ROBOTICS_HINT = "install the robotics extra: pip install 'vaco[robotics]'"
+
+
+def _register_robotics(env_id: str) -> None:
+    if env_id in gym.registry or not env_id.startswith(ROBOTICS_PREFIXES):
+        return
+    if importlib.util.find_spec("gymnasium_robotics") is None:
+        raise VacoError(f"environment '{env_id}' needs gymnasium-robotics; {ROBOTICS_HINT}")
+    import gymnasium_robotics
+
+    gym.register_envs(gymnasium_robotics)
+
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
+    _register_robotics(env_id)
     try:
         return gym.make(env_id, **kwargs)
+    except ModuleNotFoundError as exc:
+        raise VacoError(
+            f"could not make environment '{env_id}': module {exc.name} is missing; {ROBOTICS_HINT}"
+        ) from exc
     except Exception as exc:  # gymnasium raises several types for unknown or broken ids
         raise VacoError(
             f"could not make environment '{env_id}' ({type(exc).__name__}: {exc}); "
@@ -30,19 +57,68 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
         ) from exc
 
 
-def env_sizes(env_id: str) -> tuple[int, int, np.ndarray, np.ndarray]:
-    """(obs_dim, act_dim, action_low, action_high) of a Box/Box environment."""
-    env = make_env(env_id)
-    obs_space, act_space = env.observation_space, env.action_space
-    env.close()
-    if not isinstance(obs_space, gym.spaces.Box) or not isinstance(act_space, gym.spaces.Box):
-        raise VacoError(f"{env_id}: vaco needs Box observation and action spaces")
+@dataclass(frozen=True)
+class EvalEnv:
+    """An evaluation environment: id, keyword arguments, episode limit, how its observations
+    become vectors, and how an episode's success is read."""
+
+    id: str
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    max_episode_steps: int | None = None
+    obs_keys: tuple[str, ...] | None = None
+    success: SuccessMetric = "none"
+
+    def make(self) -> gym.Env[Any, Any]:
+        extra = (
+            {} if self.max_episode_steps is None else {"max_episode_steps": self.max_episode_steps}
+        )
+        return make_env(self.id, **self.kwargs, **extra)
+
+    def observe(self, obs: Any) -> np.ndarray:
+        return flatten_observation(obs, self.obs_keys, self.id).reshape(-1)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["obs_keys"] = None if self.obs_keys is None else list(self.obs_keys)
+        return data
+
+
+def env_sizes(env: str | EvalEnv) -> tuple[int, int, np.ndarray, np.ndarray]:
+    """(obs_dim, act_dim, action_low, action_high); dict observations count flattened."""
+    spec = EvalEnv(env) if isinstance(env, str) else env
+    made = spec.make()
+    obs_space, act_space = made.observation_space, made.action_space
+    made.close()
+    if isinstance(obs_space, gym.spaces.Dict):
+        obs_dim = len(spec.observe(obs_space.sample()))
+    elif isinstance(obs_space, gym.spaces.Box):
+        obs_dim = int(np.prod(obs_space.shape))
+    else:
+        raise VacoError(f"{spec.id}: vaco needs Box or Dict-of-Box observations")
+    if not isinstance(act_space, gym.spaces.Box):
+        raise VacoError(f"{spec.id}: vaco needs a Box action space")
     return (
-        int(np.prod(obs_space.shape)),
+        obs_dim,
         int(np.prod(act_space.shape)),
         np.asarray(act_space.low, np.float32).reshape(-1),
         np.asarray(act_space.high, np.float32).reshape(-1),
     )
+
+
+class Episodes(NamedTuple):
+    """Per seed and episode: the return, and the success metric (None when the env has
+    none): 1/0 for a goal reached at any step, or the number of tasks completed."""
+
+    returns: np.ndarray
+    success: np.ndarray | None
+
+
+def _episode_success(metric: SuccessMetric, info: dict[str, Any], so_far: float) -> float:
+    if metric == "success":
+        return max(so_far, float(bool(info.get("success", False))))
+    if metric == "tasks":
+        return float(len(info.get("episode_task_completions", ())))
+    return so_far
 
 
 def reset_options(env_id: str, episode: int, episodes: int) -> dict[str, Any] | None:
@@ -51,32 +127,38 @@ def reset_options(env_id: str, episode: int, episodes: int) -> dict[str, Any] | 
     return None
 
 
-def evaluate(
+def evaluate_episodes(
     policy: Callable[[np.ndarray], np.ndarray],
-    env_id: str,
+    env: str | EvalEnv,
     seeds: list[int],
     episodes: int,
     max_steps: int | None = None,
     env_kwargs: dict[str, Any] | None = None,
-) -> np.ndarray:
-    """Returns of ``episodes`` episodes per training seed, shape (len(seeds), episodes).
+) -> Episodes:
+    """``episodes`` episodes per training seed: returns and success, shape
+    (len(seeds), episodes).
 
     ``policy`` maps observations of shape (len(seeds), episodes, obs_dim) to environment
     actions of shape (len(seeds), episodes, act_dim).
     """
+    spec = EvalEnv(env) if isinstance(env, str) else env
+    if env_kwargs:
+        spec = EvalEnv(spec.id, {**spec.kwargs, **env_kwargs}, spec.max_episode_steps,
+                       spec.obs_keys, spec.success)  # fmt: skip
     n_seeds = len(seeds)
-    envs = [[make_env(env_id, **(env_kwargs or {})) for _ in range(episodes)] for _ in seeds]
+    envs = [[spec.make() for _ in range(episodes)] for _ in seeds]
     obs_list = []
     for i, seed in enumerate(seeds):
         for k in range(episodes):
             obs, _ = envs[i][k].reset(
                 seed=reset_seed(Stream.EVAL_RESET, seed, k),
-                options=reset_options(env_id, k, episodes),
+                options=reset_options(spec.id, k, episodes),
             )
-            obs_list.append(np.asarray(obs, np.float32).reshape(-1))
+            obs_list.append(spec.observe(obs))
     obs_dim = obs_list[0].shape[0]
     obs_batch = np.stack(obs_list).reshape(n_seeds, episodes, obs_dim)
     returns = np.zeros((n_seeds, episodes))
+    success = np.zeros((n_seeds, episodes))
     alive = np.ones((n_seeds, episodes), bool)
     limit = max_steps or 100_000
     for _ in range(limit):
@@ -87,12 +169,25 @@ def evaluate(
             for k in range(episodes):
                 if not alive[i, k]:
                     continue
-                obs, reward, terminated, truncated, _ = envs[i][k].step(actions[i, k])
+                obs, reward, terminated, truncated, info = envs[i][k].step(actions[i, k])
                 returns[i, k] += float(reward)
-                obs_batch[i, k] = np.asarray(obs, np.float32).reshape(-1)
+                success[i, k] = _episode_success(spec.success, info, success[i, k])
+                obs_batch[i, k] = spec.observe(obs)
                 if terminated or truncated:
                     alive[i, k] = False
     for row in envs:
-        for env in row:
-            env.close()
-    return returns
+        for made in row:
+            made.close()
+    return Episodes(returns, None if spec.success == "none" else success)
+
+
+def evaluate(
+    policy: Callable[[np.ndarray], np.ndarray],
+    env: str | EvalEnv,
+    seeds: list[int],
+    episodes: int,
+    max_steps: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+) -> np.ndarray:
+    """The returns of `evaluate_episodes`, shape (len(seeds), episodes)."""
+    return evaluate_episodes(policy, env, seeds, episodes, max_steps, env_kwargs).returns

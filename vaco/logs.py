@@ -54,8 +54,12 @@ class RunLogger:
 
     def warn(self, step: int, seed: int, message: str) -> None:
         """A ``warning`` row (no metrics) in metrics.jsonl."""
+        self.record(step, seed, {"warning": message})
+
+    def record(self, step: int, seed: int, entry: dict[str, Any]) -> None:
+        """A row of ``entry`` (no metrics) in metrics.jsonl: a warning, a tuning choice."""
         try:
-            self.file.write(json.dumps({"step": step, "seed": seed, "warning": message}) + "\n")
+            self.file.write(json.dumps({"step": step, "seed": seed, **entry}) + "\n")
         except OSError as exc:
             raise io_error(self.path, exc) from exc
 

@@ -89,7 +89,7 @@ def worker_spec(run: Run, out: RunDir, seeds: list[int]) -> dict[str, Any]:
         "parallel": "vmap",
         "tensorboard_dir": run.run.tensorboard_dir or str(out.tensorboard.resolve()),
     }
-    return {"run": config, "preprocessing": run.prep.to_dict()}
+    return {"run": config, "preprocessing": run.prep.to_dict(), "tuning": run.tuning}
 
 
 def _stored_workers(out: RunDir) -> list[Worker]:
@@ -208,8 +208,12 @@ def _watch(procs: list[Any], workers: list[Worker], run: Run, progress_bar: bool
 def _merge_progress(progresses: list[Progress], perm: np.ndarray) -> Progress:
     evals = []
     for records in zip(*(p.evals for p in progresses), strict=True):
-        returns = np.concatenate([np.asarray(r["returns"]) for r in records])[perm]
-        evals.append({"step": records[0]["step"], "returns": returns.tolist()})
+        merged: dict[str, Any] = {"step": records[0]["step"]}
+        for key in ("returns", "success"):
+            if key in records[0]:
+                values = np.concatenate([np.asarray(r[key]) for r in records])[perm]
+                merged[key] = values.tolist()
+        evals.append(merged)
     first = progresses[0]
     return Progress(
         phase=first.phase,

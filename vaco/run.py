@@ -25,9 +25,10 @@ import yaml
 from tyro.constructors import PrimitiveConstructorSpec
 
 from vaco.algos import ALGORITHMS, make_config
-from vaco.algos.base import Algorithm, CommonConfig, Phase
+from vaco.algos.base import Algorithm, CommonConfig, Phase, config_fields
 from vaco.checkpoint import load_checkpoint
 from vaco.data import (
+    DatasetInfo,
     Preprocessing,
     check_env_compat,
     fit_preprocessing,
@@ -35,8 +36,9 @@ from vaco.data import (
     normalized_score,
     reference_scores,
 )
+from vaco.data.domains import Domain, domain_of
 from vaco.errors import VacoError
-from vaco.evaluate import env_sizes, evaluate
+from vaco.evaluate import Episodes, EvalEnv, env_sizes, evaluate_episodes
 from vaco.io import write_json, write_text
 
 
@@ -76,8 +78,8 @@ class RunConfig:
     """Updates per compiled call; logging, evaluation and checkpoints happen between chunks."""
     eval_every: int = 0
     """Evaluate every this many global steps in policy phases; 0: only at each phase's end."""
-    eval_episodes: int = 10
-    """Evaluation episodes per seed."""
+    eval_episodes: int | None = None
+    """Evaluation episodes per seed; default: the domain's (100 for AntMaze, else 10)."""
     env: str | None = None
     """Evaluation environment; default: the dataset's metadata."""
     ref_min: float | None = None
@@ -97,7 +99,7 @@ class RunConfig:
     def __post_init__(self) -> None:
         positive = {"steps": self.steps, "chunk": self.chunk, "eval_episodes": self.eval_episodes}
         for name, value in positive.items():
-            if value < 1:
+            if value is not None and value < 1:
                 raise VacoError(f"{name} must be at least 1 (got {value})")
         if self.eval_every < 0:
             raise VacoError(
@@ -209,19 +211,64 @@ class Carry(NamedTuple):
     key: jax.Array
 
 
+def eval_env_for(config: RunConfig, info: DatasetInfo, domain: Domain) -> EvalEnv | None:
+    """The evaluation env: ``--env`` or the dataset's stored spec (a Minari eval spec keeps
+    its keyword arguments), made D4RL's by the domain's keyword arguments and step limit."""
+    stored = info.extra.get("eval_env") or {}
+    env_id = config.env or stored.get("id") or info.env_id
+    if not env_id:
+        return None
+    same = stored.get("id") == env_id
+    kwargs = {**(stored.get("kwargs") or {} if same else {}), **domain.eval_env_kwargs}
+    steps = domain.eval_max_steps or (stored.get("max_episode_steps") if same else None)
+    keys = info.extra.get("obs_keys") or domain.obs_keys
+    return EvalEnv(env_id, kwargs, steps, None if keys is None else tuple(keys), domain.success)
+
+
+def _reference(config: RunConfig, info: DatasetInfo, domain: Domain) -> tuple[Any, str]:
+    """Reference scores and where they came from. A domain that changes the evaluation env
+    (AntMaze, Kitchen) is scored against D4RL's table, since the dataset's own references
+    were measured in the env as recorded."""
+    if config.ref_min is not None and config.ref_max is not None:
+        return (config.ref_min, config.ref_max), "--ref-min/--ref-max"
+    stored = (info.extra.get("eval_env") or {}).get("kwargs") or {}
+    changed = any(stored.get(k) != v for k, v in domain.eval_env_kwargs.items())
+    if info.ref_min_score is not None and info.ref_max_score is not None and not changed:
+        return reference_scores(info), "dataset metadata"
+    table = dataclasses.replace(info, ref_min_score=None, ref_max_score=None)
+    ref = reference_scores(table)
+    return ref, "d4rl table" if ref is not None else "none"
+
+
 class Run:
     """A `RunConfig` resolved. ``prep`` restores stored preprocessing instead of fitting it."""
 
     def __init__(self, config: RunConfig, prep: Preprocessing | None = None) -> None:
         self.run = config
-        self.dataset = load_dataset(config.dataset)
-        self.env_id = config.env or self.dataset.info.env_id
+        self.dataset = load_dataset(config.dataset, env=config.env)
+        info = self.dataset.info
+        self.domain = domain_of(config.env, info.env_id, info.name)
+        self.eval_env = eval_env_for(config, info, self.domain)
+        self.env_id = None if self.eval_env is None else self.eval_env.id
+        self.eval_episodes = config.eval_episodes or self.domain.eval_episodes
         bounds = None
-        if self.env_id:
-            obs_dim, act_dim, low, high = env_sizes(self.env_id)
-            check_env_compat(self.dataset, obs_dim, act_dim, self.env_id)
+        if self.eval_env is not None:
+            obs_dim, act_dim, low, high = env_sizes(self.eval_env)
+            check_env_compat(self.dataset, obs_dim, act_dim, self.eval_env.id)
             bounds = (low, high)
-        self.config: CommonConfig = make_config(config.algo, config.options)
+        fields = (
+            {f[0] for f in config_fields(ALGORITHMS[config.algo].config_cls)}
+            if (config.algo in ALGORITHMS)
+            else set()
+        )
+        self.domain_options = {
+            k: v
+            for k, v in self.domain.algo_defaults.items()
+            if k in fields and k not in config.options
+        }
+        self.config: CommonConfig = make_config(
+            config.algo, {**self.domain_options, **config.options}
+        )
         if prep is None:
             prep = fit_preprocessing(
                 self.dataset, self.config.normalize_states, self.config.reward_mode, bounds
@@ -232,15 +279,29 @@ class Run:
                 f"observations, the dataset has {self.dataset.obs_dim}; train a new run on it"
             )
         self.prep = prep
+        if self.eval_env is not None and prep.obs_keys is not None:
+            self.eval_env = dataclasses.replace(self.eval_env, obs_keys=tuple(prep.obs_keys))
         self.algo: Algorithm[Any] = ALGORITHMS[config.algo].cls(
             self.config, self.dataset.obs_dim, self.dataset.act_dim
         )
-        override = None
-        if config.ref_min is not None and config.ref_max is not None:
-            override = (config.ref_min, config.ref_max)
-        self.ref = reference_scores(self.dataset.info, override)
+        self.ref, self.ref_source = _reference(config, info, self.domain)
         self.seeds = list(config.seeds)
         self._act = jax.jit(jax.vmap(self.algo.act))
+        self.tuning: dict[str, Any] = {}
+        """Settings chosen by measurement when the run started (`vaco.tuning`)."""
+
+    @property
+    def algo_dims(self) -> tuple[int, int]:
+        return self.dataset.obs_dim, self.dataset.act_dim
+
+    def with_options(self, changes: dict[str, Any]) -> Run:
+        """This run with algorithm options changed, in place (the data are not reloaded):
+        the stored run config carries them, so a resumed run and its workers see them."""
+        self.run = dataclasses.replace(self.run, options={**self.run.options, **changes})
+        self.config = make_config(self.run.algo, {**self.domain_options, **self.run.options})
+        self.algo = ALGORITHMS[self.run.algo].cls(self.config, *self.algo_dims)
+        self._act = jax.jit(jax.vmap(self.algo.act))
+        return self
 
     def initial_carry(self) -> Carry:
         keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
@@ -252,16 +313,16 @@ class Run:
 
     def evaluate(
         self, state: Any, episodes: int, seeds: list[int] | None = None
-    ) -> np.ndarray | None:
-        """Returns per seed and episode, or None without an environment."""
-        if not self.env_id:
+    ) -> Episodes | None:
+        """Returns (and success) per seed and episode, or None without an environment."""
+        if self.eval_env is None:
             return None
 
         def policy(obs: np.ndarray) -> np.ndarray:
             unit = self._act(state, jnp.asarray(self.prep.normalize_obs(obs)))
             return self.prep.env_actions(np.asarray(unit))
 
-        return evaluate(policy, self.env_id, seeds or self.seeds, episodes)
+        return evaluate_episodes(policy, self.eval_env, seeds or self.seeds, episodes)
 
     def scores(self, returns: np.ndarray) -> np.ndarray | None:
         return None if self.ref is None else normalized_score(returns, self.ref)
@@ -269,7 +330,18 @@ class Run:
     def write_files(self, out: RunDir) -> None:
         """config.yaml (the run and the algorithm's resolved config) and dataset.json (the
         dataset's summary and the preprocessing that evaluation reuses)."""
-        config = {"run": self.run.to_dict(), "algorithm": dataclasses.asdict(self.config)}
+        config = {
+            "run": self.run.to_dict(),
+            "algorithm": dataclasses.asdict(self.config),
+            "domain": {
+                "name": self.domain.name,
+                "eval_episodes": self.eval_episodes,
+                "algorithm_defaults_applied": self.domain_options,
+                "conventions": _plain(self.domain.to_dict()),
+            },
+        }
+        if self.tuning:
+            config["tuning"] = self.tuning
         write_text(out.config, yaml.safe_dump(config, sort_keys=False))
         write_json(
             out.dataset,
@@ -277,9 +349,21 @@ class Run:
                 "dataset": self.dataset.summary(),
                 "preprocessing": self.prep.to_dict(),
                 "env_id": self.env_id,
+                "eval_env": None if self.eval_env is None else self.eval_env.to_dict(),
+                "observation_keys": self.prep.obs_keys,
                 "reference_scores": self.ref,
+                "reference_source": self.ref_source,
             },
         )
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, so that ``yaml.safe_dump`` writes plain YAML."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
 
 
 def stored_config(out: RunDir) -> RunConfig:
@@ -327,6 +411,7 @@ def summarize(
     if not evals:
         return summary
     final = np.asarray(evals[-1]["returns"])
+    success = np.asarray(evals[-1]["success"]) if "success" in evals[-1] else None
     history = [np.asarray(e["returns"]).mean(axis=1) for e in evals]
     for i, seed in enumerate(seeds):
         seed_hist = [h[i] for h in history]
@@ -338,6 +423,8 @@ def summarize(
         if run.ref is not None:
             entry["final"]["score"] = float(normalized_score(final[i].mean(), run.ref))
             entry["best"]["score"] = float(normalized_score(seed_hist[best], run.ref))
+        if success is not None:
+            entry["final"]["success"] = float(success[i].mean())
         per_seed[str(seed)] = entry
     final_means = final.mean(axis=1)
     summary["return_mean"], summary["return_std"] = (
@@ -347,6 +434,10 @@ def summarize(
     if run.ref is not None:
         scores = normalized_score(final_means, run.ref)
         summary["score_mean"], summary["score_std"] = float(scores.mean()), float(scores.std())
+    if success is not None:
+        rates = success.mean(axis=1)
+        summary["success_metric"] = run.domain.success
+        summary["success_mean"], summary["success_std"] = float(rates.mean()), float(rates.std())
     return summary
 
 
@@ -364,13 +455,16 @@ def evaluate_run(
         seeds = [seed]
     if episodes is not None and episodes < 1:
         raise VacoError(f"episodes must be at least 1 (got {episodes})")
-    returns = run.evaluate(state, episodes or run.run.eval_episodes, seeds)
-    if returns is None:
+    evaluated = run.evaluate(state, episodes or run.eval_episodes, seeds)
+    if evaluated is None:
         raise VacoError("no evaluation environment; pass --env when training")
+    record: dict[str, Any] = {"step": -1, "returns": evaluated.returns.tolist()}
+    if evaluated.success is not None:
+        record["success"] = evaluated.success.tolist()
     return {
         "algo": run.run.algo,
         "dataset": run.dataset.info.name,
         "env_id": run.env_id,
         "seeds": seeds,
-        **summarize(run, [{"step": -1, "returns": returns.tolist()}], seeds),
+        **summarize(run, [record], seeds),
     }

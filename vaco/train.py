@@ -43,6 +43,7 @@ from vaco.run import (
     stored_preprocessing,
     summarize,
 )
+from vaco.tuning import tune
 
 
 def make_chunk(update: Callable[..., Any], n: int, batch_size: int, n_seeds: int) -> Any:
@@ -117,6 +118,9 @@ class Loop:
             else None
         )
         self.ess_watch = ESSWatch(len(run.seeds))
+        if run.tuning and not resume:
+            for seed in run.seeds:
+                self.logger.record(0, seed, {"tuning": run.tuning})
         self.bar: Any = None
         if progress_bar:
             from tqdm import tqdm
@@ -181,16 +185,22 @@ class Loop:
 
     def evaluate(self) -> None:
         """Evaluate every seed now, log it and keep it in the progress."""
-        returns = self.run.evaluate(self.carry.state, self.run.run.eval_episodes)
-        if returns is None:
+        episodes = self.run.evaluate(self.carry.state, self.run.eval_episodes)
+        if episodes is None:
             return
+        returns, success = episodes
         g = self.progress.global_step
-        self.progress.evals.append({"step": g, "returns": returns.tolist()})
+        record: dict[str, Any] = {"step": g, "returns": returns.tolist()}
+        if success is not None:
+            record["success"] = success.tolist()
+        self.progress.evals.append(record)
         for i, seed in enumerate(self.run.seeds):
             row = {
                 "eval/return_mean": float(returns[i].mean()),
                 "eval/return_std": float(returns[i].std()),
             }
+            if success is not None:
+                row["eval/success"] = float(success[i].mean())
             scores = self.run.scores(returns[i])
             if scores is not None:
                 row["eval/score"] = float(scores.mean())
@@ -290,7 +300,7 @@ def _open_run(config: RunConfig | None, out: RunDir, resume: bool) -> Run:
         raise VacoError(
             f"{out.root}: already holds a run; use --resume {out.root} or choose another --out"
         )
-    run = Run(config)
+    run = tune(Run(config))
     try:
         out.root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -329,9 +339,12 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
         "algo": run.run.algo,
         "dataset": run.dataset.info.name,
         "env_id": run.env_id,
+        "domain": run.domain.name,
         "seeds": run.seeds,
         "steps_per_phase": {p.name: p.steps for p in run.phases()},
+        "eval_episodes": run.eval_episodes,
         "reference_scores": run.ref,
+        **({"tuning": run.tuning} if run.tuning else {}),
         **summarize(run, progress.evals),
         "wall_time_s": wall,
         "train_time_s": progress.train_time,

@@ -100,10 +100,12 @@ class VACOConfig(ValueConfig):
     meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
     meta_use_action: bool = doc("feed the action to the meta network", True)
     meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
-    hypergradient: Literal["autodiff", "closed-form"] = doc(
-        "autodiff (through the unrolled inner step) or closed-form (one JVP and one VJP). Both "
-        "agree to float32 precision; the closed form needs 10% fewer FLOPs but ran 5-15% slower "
-        "on our 2-core CPU (benchmarks/throughput.py), so autodiff is the default",
+    hypergradient: Literal["autodiff", "closed-form", "auto"] = doc(
+        "autodiff (through the unrolled inner step), closed-form (one JVP and one VJP), or auto "
+        "(a run times both on its data first and keeps the faster; vaco/tuning.py). The forms "
+        "agree to float32 precision; over 5 interleaved passes on a 2-core CPU neither was "
+        "always faster (benchmarks/hypergradient.py). autodiff is the default because a fixed "
+        "form keeps fresh runs bit-identical",
         "autodiff",
     )
     meta_every: int = doc(
@@ -316,6 +318,11 @@ class VACO(ValueAndPolicy):
         self, state: VACOState, batch: Batch, key: jax.Array, total: int
     ) -> tuple[VACOState, Metrics]:
         cfg = self.config
+        if cfg.hypergradient not in HYPERGRADIENTS:
+            raise VacoError(
+                f"hypergradient={cfg.hypergradient!r} is chosen when a run starts (vaco.tuning); "
+                f"give one of {', '.join(HYPERGRADIENTS)} to build VACO's update directly"
+            )
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
