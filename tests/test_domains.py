@@ -1,0 +1,202 @@
+"""AntMaze, Adroit and Kitchen: datasets recorded here with Minari's DataCollector in the real
+gymnasium-robotics environments, in the layout of Minari's D4RL ports (`vaco.data.ports`),
+read back, trained on by every algorithm and evaluated in the real environments."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+import h5py
+import minari
+import numpy as np
+import pytest
+import yaml
+from conftest import TINY
+
+from vaco.data import load_dataset, read_hdf5
+from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_observation
+from vaco.data.ports import record_port
+from vaco.errors import VacoError
+from vaco.evaluate import make_env
+from vaco.run import Run, RunConfig
+from vaco.train import train
+
+PORTS = {
+    "antmaze": ("antmaze-umaze", "vacotest/antmaze/umaze-v1"),
+    "adroit": ("pen", "vacotest/pen/human-v2"),
+    "kitchen": ("kitchen-mixed", "vacotest/kitchen/mixed-v2"),
+}
+EPISODES, STEPS = 4, 25
+ONE_PER_CLASS = ["bc", "td3", "td3bc", "iql", "cql", "bc-awr", "vaco"]
+
+
+@pytest.fixture(scope="module")
+def ports(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]:
+    """One small port dataset per domain, in a Minari directory of its own."""
+    root = tmp_path_factory.mktemp("minari")
+    old = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(root)
+    try:
+        ids = {}
+        for domain, (task, dataset_id) in PORTS.items():
+            ids[domain] = record_port(task, dataset_id, EPISODES, STEPS, seed=0)
+        yield ids
+    finally:
+        if old is None:
+            os.environ.pop("MINARI_DATASETS_PATH", None)
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = old
+
+
+def _episodes(dataset_id: str) -> list[minari.EpisodeData]:
+    return list(minari.load_dataset(dataset_id).iterate_episodes())
+
+
+def test_domains_from_names() -> None:
+    assert domain_of("D4RL/antmaze/large-play-v1").name == "antmaze"
+    assert domain_of("AntMaze_Medium_Diverse_GR-v4").name == "antmaze"
+    assert domain_of("D4RL/pen/human-v2").name == "adroit"
+    assert domain_of("AdroitHandRelocate-v1").name == "adroit"
+    assert domain_of("D4RL/kitchen/mixed-v2").name == "kitchen"
+    assert domain_of("FrankaKitchen-v1").name == "kitchen"
+    assert domain_of("Hopper-v5").name == "locomotion"
+    assert domain_of("InvertedPendulum-v5").name == "generic"
+
+
+def test_nested_dict_observations_flatten_in_key_then_sorted_order() -> None:
+    obs = {"b": np.array([1.0, 2.0]), "a": {"y": np.array([3.0]), "x": np.array([4.0, 5.0])}}
+    np.testing.assert_array_equal(flatten_observation(obs, ("b", "a"), "t"), [1, 2, 4, 5, 3])
+    with pytest.raises(VacoError, match="lack"):
+        flatten_observation(obs, ("c",), "t")
+    with pytest.raises(VacoError, match="no flattening order"):
+        flatten_observation(obs, None, "t")
+
+
+def test_antmaze_port_reads_as_d4rl_layout(ports: dict[str, str]) -> None:
+    ds = load_dataset(ports["antmaze"])
+    assert ds.obs_dim == 29 and ds.act_dim == 8
+    assert ds.info.extra["obs_keys"] == ("achieved_goal", "observation")
+    episodes = _episodes(ports["antmaze"])
+    # The flattened observation is D4RL's: qpos (x, y first) then qvel, as the port's infos.
+    d4rl = np.concatenate(
+        [np.concatenate([ep.infos["qpos"], ep.infos["qvel"]], axis=1)[:-1] for ep in episodes]
+    )
+    np.testing.assert_allclose(ds.observations, d4rl, atol=1e-6)
+    # Terminal exactly where the sparse reward is 1; episodes end at truncations only.
+    assert (ds.rewards > 0).sum() > 0
+    np.testing.assert_array_equal(ds.terminals, (ds.rewards > 0).astype(np.float32))
+    assert not any(np.any(ep.terminations) for ep in episodes)
+    assert ds.n_episodes == EPISODES
+    np.testing.assert_array_equal(ds.episode_lengths, [STEPS] * EPISODES)
+    eval_env = ds.info.extra["eval_env"]
+    assert eval_env["id"] == "AntMaze_UMaze-v4"
+    assert eval_env["kwargs"]["maze_map"] == ANTMAZE_EVAL_MAPS["umaze"]
+
+
+def test_adroit_and_kitchen_ports_read_back(ports: dict[str, str]) -> None:
+    pen = load_dataset(ports["adroit"])
+    assert (pen.obs_dim, pen.act_dim) == (45, 24)
+    assert pen.info.extra["obs_keys"] is None
+    kitchen = load_dataset(ports["kitchen"])
+    assert (kitchen.obs_dim, kitchen.act_dim) == (59, 9)
+    episodes = _episodes(ports["kitchen"])
+    assert isinstance(episodes[0].observations["desired_goal"], dict)  # the port's nesting
+    stored = np.concatenate([ep.observations["observation"][:-1] for ep in episodes])
+    np.testing.assert_allclose(kitchen.observations, stored, atol=1e-6)
+    assert set(episodes[0].infos) == {"ctrl"}
+    for ds in (pen, kitchen):
+        np.testing.assert_array_equal(ds.terminals, np.concatenate([e.terminations for e in (
+            _episodes(ds.info.name))]).astype(np.float32))  # fmt: skip
+
+
+def test_per_domain_conventions_resolve_into_the_run(ports: dict[str, str]) -> None:
+    ant = Run(RunConfig(algo="iql", dataset=ports["antmaze"], options=dict(TINY)))
+    assert ant.eval_episodes == 100
+    assert (ant.config.expectile, ant.config.beta) == (0.9, 10.0)  # type: ignore[attr-defined]
+    assert ant.prep.reward_shift == -1.0 and ant.ref == (0.0, 1.0)
+    assert ant.eval_env is not None and ant.eval_env.kwargs["continuing_task"] is False
+    own = Run(RunConfig(algo="iql", dataset=ports["antmaze"], options={"expectile": "0.8"}))
+    assert own.config.expectile == 0.8  # type: ignore[attr-defined]  # the run's own wins
+    kitchen = Run(RunConfig(algo="vaco", dataset=ports["kitchen"], options=dict(TINY)))
+    assert kitchen.eval_episodes == 10 and kitchen.ref == (0.0, 4.0)
+    assert kitchen.eval_env is not None and kitchen.eval_env.max_episode_steps == 280
+    assert kitchen.eval_env.kwargs["terminate_on_tasks_completed"] is True
+    assert kitchen.prep.reward_mode == "none"
+    pen = Run(RunConfig(algo="td3bc", dataset=ports["adroit"], options=dict(TINY)))
+    assert pen.eval_episodes == 10 and pen.domain.paper_seeds == 3
+
+
+@pytest.mark.parametrize("domain", list(PORTS))
+def test_every_algorithm_trains_and_evaluates_in_the_real_env(
+    ports: dict[str, str], domain: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Kitchen's 280-step evaluation limit (checked above) at the recording's length, so
+    # that seven evaluations stay fast.
+    monkeypatch.setitem(
+        DOMAINS, "kitchen", dataclasses.replace(DOMAINS["kitchen"], eval_max_steps=STEPS)
+    )
+    for algo in ONE_PER_CLASS:
+        out = tmp_path / algo
+        config = RunConfig(
+            algo=algo,
+            dataset=ports[domain],
+            seeds=(0,),
+            steps=2,
+            chunk=2,
+            eval_episodes=1,
+            options=dict(TINY),
+            tensorboard=False,
+            parallel="vmap",
+        )
+        result = train(config, out, progress_bar=False)
+        assert result["domain"] == domain, algo
+        assert np.isfinite(result["score_mean"]), algo
+        assert result["success_metric"] == ("tasks" if domain == "kitchen" else "success")
+        assert 0.0 <= result["success_mean"] <= (4.0 if domain == "kitchen" else 1.0)
+        stored = yaml.safe_load((out / "config.yaml").read_text())
+        assert stored["domain"]["name"] == domain
+
+
+def test_d4rl_antmaze_file_bootstraps_through_goal_rows(
+    ports: dict[str, str], tmp_path: Path
+) -> None:
+    """A D4RL-layout AntMaze file (no next_observations, terminals where the reward is 1)
+    keeps each goal row inside its trajectory and gets its evaluation env from its name."""
+    source = load_dataset(ports["antmaze"])
+    last = np.append(source.episode_starts[1:], source.n_transitions) - 1
+    timeouts = np.zeros(source.n_transitions, bool)
+    timeouts[last] = True
+    path = tmp_path / "antmaze-umaze-v2.hdf5"
+    with h5py.File(path, "w") as f:
+        f["observations"] = source.observations
+        f["actions"] = source.actions
+        f["rewards"] = source.rewards
+        f["terminals"] = source.rewards > 0
+        f["timeouts"] = timeouts
+    ds = read_hdf5(path)
+    assert ds.info.env_id == "AntMaze_UMaze-v4"
+    assert ds.info.extra["eval_env"]["kwargs"]["maze_map"] == ANTMAZE_EVAL_MAPS["umaze"]
+    # A truncated episode loses its last row (its successor was never stored), unless that
+    # row is a goal row (terminal, so it needs none); goal rows inside a trajectory continue
+    # into the next row.
+    goal_ends = int((source.rewards[last] > 0).sum())
+    assert ds.n_transitions == source.n_transitions - EPISODES + goal_ends
+    assert ds.n_episodes == EPISODES
+    inner = np.ones(ds.n_transitions - 1, bool)
+    inner[ds.episode_starts[1:] - 1] = False
+    np.testing.assert_allclose(ds.next_observations[:-1][inner], ds.observations[1:][inner])
+    assert ds.terminals.sum() > 0
+
+
+def test_missing_robotics_extra_is_one_clear_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.util
+
+    import gymnasium as gym
+
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(gym, "registry", {})
+    with pytest.raises(VacoError, match=r"pip install 'vaco\[robotics\]'"):
+        make_env("AntMaze_UMaze-v4")
