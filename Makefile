@@ -24,8 +24,9 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check vaco tests benchmarks
 	$(BIN)/mypy
 
+# Two test processes (pytest-xdist): most tests wait on XLA compiling, one core each.
 test: lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2
 
 clean:
 	rm -rf $(VENV) runs
