@@ -112,3 +112,10 @@ def test_bad_sweep_configs_are_refused_before_anything_runs(
 ) -> None:
     with pytest.raises(VacoError, match=message):
         SweepConfig.from_dict({**GRID, **change})
+
+
+def test_every_shipped_sweep_config_loads() -> None:
+    configs = sorted((Path(__file__).parents[1] / "configs").glob("*.yaml"))
+    assert len(configs) >= 7
+    for path in configs:
+        assert SweepConfig.load(path).cells(), path.name
