@@ -404,3 +404,31 @@ def test_collapsing_meta_weights_warn(tmp_path: Path, capsys: pytest.CaptureFixt
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     warnings = [r for r in rows if "warning" in r]
     assert len(warnings) == 1 and "meta_output" in warnings[0]["warning"]
+
+
+def test_auto_hypergradient_is_measured_recorded_and_kept(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from vaco.run import RunDir, stored_config
+    from vaco.tuning import FORMS
+
+    out = tmp_path / "auto"
+    assert _train(out, "vaco", "--no-tensorboard", "--set", "hypergradient=auto") == 0
+    assert "hypergradient=auto chose" in capsys.readouterr().err
+    stored = yaml.safe_load((out / "config.yaml").read_text())
+    tuning = stored["tuning"]["hypergradient"]
+    chosen = tuning["chose"]
+    assert chosen in FORMS and tuning["asked"] == "auto"
+    assert all(tuning["updates_per_s_per_seed"][f] > 0 for f in FORMS)
+    speeds = tuning["updates_per_s_per_seed"]
+    assert speeds[chosen] == max(speeds.values())
+    # The choice replaces "auto" in the stored options (a resume and workers keep it) ...
+    assert stored["run"]["options"]["hypergradient"] == chosen
+    assert stored["algorithm"]["hypergradient"] == chosen
+    assert stored_config(RunDir(out)).options["hypergradient"] == chosen
+    # ... and goes into the metrics log and the result.
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    assert [r["seed"] for r in rows if "tuning" in r] == [0, 1]
+    assert (
+        json.loads((out / "result.json").read_text())["tuning"]["hypergradient"]["chose"] == chosen
+    )
