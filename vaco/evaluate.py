@@ -127,7 +127,7 @@ def reset_options(env_id: str, episode: int, episodes: int) -> dict[str, Any] | 
     return None
 
 
-def evaluate_episodes(
+def evaluate(
     policy: Callable[[np.ndarray], np.ndarray],
     env: str | EvalEnv,
     seeds: list[int],
@@ -179,15 +179,3 @@ def evaluate_episodes(
         for made in row:
             made.close()
     return Episodes(returns, None if spec.success == "none" else success)
-
-
-def evaluate(
-    policy: Callable[[np.ndarray], np.ndarray],
-    env: str | EvalEnv,
-    seeds: list[int],
-    episodes: int,
-    max_steps: int | None = None,
-    env_kwargs: dict[str, Any] | None = None,
-) -> np.ndarray:
-    """The returns of `evaluate_episodes`, shape (len(seeds), episodes)."""
-    return evaluate_episodes(policy, env, seeds, episodes, max_steps, env_kwargs).returns

@@ -38,7 +38,7 @@ from vaco.data import (
 )
 from vaco.data.domains import Domain, domain_of
 from vaco.errors import VacoError
-from vaco.evaluate import Episodes, EvalEnv, env_sizes, evaluate_episodes
+from vaco.evaluate import Episodes, EvalEnv, env_sizes, evaluate
 from vaco.io import write_json, write_text
 
 
@@ -322,7 +322,7 @@ class Run:
             unit = self._act(state, jnp.asarray(self.prep.normalize_obs(obs)))
             return self.prep.env_actions(np.asarray(unit))
 
-        return evaluate_episodes(policy, self.eval_env, seeds or self.seeds, episodes)
+        return evaluate(policy, self.eval_env, seeds or self.seeds, episodes)
 
     def scores(self, returns: np.ndarray) -> np.ndarray | None:
         return None if self.ref is None else normalized_score(returns, self.ref)

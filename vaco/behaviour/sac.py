@@ -275,7 +275,9 @@ def train_sac(
             path = export_snapshot(
                 out / "snapshots" / f"step{t + 1}.npz", state.actor.params, low, high
             )
-            ret = float(evaluate(NumpyPolicy.load(path), env_id, [seed], cfg.eval_episodes).mean())
+            ret = float(
+                evaluate(NumpyPolicy.load(path), env_id, [seed], cfg.eval_episodes).returns.mean()
+            )
             snapshots.append(Snapshot(t + 1, path, ret))
             rate = (t + 1 - t0) / (time.perf_counter() - started)
             line = {"step": t + 1, "eval_return": ret, "steps_per_s": rate}

@@ -96,7 +96,7 @@ def average_return(policy: Policy, env_id: str, episodes: int, seed: int) -> flo
             env_id,
             [seed],
             episodes,
-        ).mean()
+        ).returns.mean()
     )
 
 

@@ -103,7 +103,7 @@ def average_sampled_return(policy: NumpyPolicy, env_id: str, episodes: int, seed
     return float(
         evaluate(
             sampling_policy(policy, generator(Stream.REFERENCE, seed)), env_id, [seed], episodes
-        ).mean()
+        ).returns.mean()
     )
 
 
@@ -286,7 +286,7 @@ def build_entry(
 
     def measured(step: int) -> dict[str, Any]:
         policy = NumpyPolicy.load(files[step])
-        det = float(evaluate(policy, env_id, [seed], reference_episodes).mean())
+        det = float(evaluate(policy, env_id, [seed], reference_episodes).returns.mean())
         sampled = average_sampled_return(policy, env_id, reference_episodes, seed)
         return {"step": step, "return": sampled, "return_deterministic": det}
 
