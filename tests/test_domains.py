@@ -178,6 +178,7 @@ def test_d4rl_antmaze_file_bootstraps_through_goal_rows(
         f["timeouts"] = timeouts
     ds = read_hdf5(path)
     assert ds.info.env_id == "AntMaze_UMaze-v4"
+    assert ds.info.extra["obs_keys"] == ("achieved_goal", "observation")
     assert ds.info.extra["eval_env"]["kwargs"]["maze_map"] == ANTMAZE_EVAL_MAPS["umaze"]
     # A truncated episode loses its last row (its successor was never stored), unless that
     # row is a goal row (terminal, so it needs none); goal rows inside a trajectory continue
@@ -189,6 +190,9 @@ def test_d4rl_antmaze_file_bootstraps_through_goal_rows(
     inner[ds.episode_starts[1:] - 1] = False
     np.testing.assert_allclose(ds.next_observations[:-1][inner], ds.observations[1:][inner])
     assert ds.terminals.sum() > 0
+    run = Run(RunConfig(algo="bc", dataset=str(path), options=dict(TINY)))
+    assert run.eval_env is not None and run.eval_env.obs_keys == ("achieved_goal", "observation")
+    assert run.eval_env.kwargs["continuing_task"] is False and run.ref == (0.0, 1.0)
 
 
 def test_missing_robotics_extra_is_one_clear_line(monkeypatch: pytest.MonkeyPatch) -> None:

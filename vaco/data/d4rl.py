@@ -43,7 +43,10 @@ def read_hdf5(path: str | os.PathLike[str], env: str | None = None) -> Dataset:
     ``env_id`` or its name) terminals are the rows with reward 1 and episodes end at
     timeouts only: a goal row does not bootstrap, but the trajectory goes on
     (`vaco.data.domains`). D4RL files of AntMaze, Adroit and Kitchen get their evaluation env
-    from their name (`vaco.data.domains.d4rl_eval_env`).
+    from their name (`vaco.data.domains.d4rl_eval_env`); the domain's observation order is
+    recorded as the one the file's columns follow (D4RL's AntMaze 29 are achieved_goal then
+    observation). D4RL's own Kitchen files have 60 columns (qpos and goal), which
+    FrankaKitchen-v1's 59-dimensional observation does not match: use Minari's ports there.
 
     When the file has ``next_observations`` every row is kept as stored. When it does not, the
     next state of row ``i`` is row ``i + 1`` of the same episode, and the last row of each
@@ -95,7 +98,7 @@ def read_hdf5(path: str | os.PathLike[str], env: str | None = None) -> Dataset:
         raw["timeouts"] = np.where(raw["terminals"] > 0, 0.0, raw["timeouts"]).astype(np.float32)
     arrays = raw if has_next else _shift_next_observations(name, raw, ends_at_terminals)
     ends = arrays["terminals"] if ends_at_terminals else np.zeros_like(arrays["terminals"])
-    extra = {**info.extra, "domain": domain.name}
+    extra = {**info.extra, "domain": domain.name, "obs_keys": domain.obs_keys}
     known = d4rl_eval_env(path.name)
     if info.env_id is None and known is not None:
         info = dataclasses.replace(info, env_id=known[0])
