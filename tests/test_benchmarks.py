@@ -11,7 +11,17 @@ import pytest
 
 @pytest.mark.parametrize(
     "name",
-    ["throughput", "behaviour", "projectile", "meta_weights", "weight_study", "report", "gpu"],
+    [
+        "throughput",
+        "behaviour",
+        "projectile",
+        "meta_weights",
+        "weight_study",
+        "report",
+        "gpu",
+        "domains",
+        "levers",
+    ],
 )
 def test_benchmark_modules_import(name: str) -> None:
     importlib.import_module(f"benchmarks.{name}")
@@ -27,3 +37,17 @@ def test_gpu_benchmark_runs_tiny_on_cpu(tmp_path: Path) -> None:
     assert all(r["updates_per_s_per_seed"] > 0 for r in report["updates_per_s"])
     assert [(r["seeds"], r["updates"]) for r in report["vaco_runs"]] == [(2, 40)]
     assert report["evaluation"][0]["episodes"] == 2
+
+
+def test_domains_benchmark_runs_tiny(tmp_path: Path) -> None:
+    from benchmarks import domains
+
+    path = domains.main(["--tiny", "--out", str(tmp_path / "domains.json")])
+    report = json.loads(path.read_text())
+    assert {(r["task"], r["update"]) for r in report["updates"]} == {
+        (t, "iql") for t in ("hopper (reference)", "pen")
+    }
+    assert all(r["updates_per_s"] > 0 for r in report["updates"])
+    (pen,) = report["evaluation"]
+    assert pen["env_id"] == "AdroitHandPen-v1" and pen["episodes"] == 2
+    assert pen["env_steps"] == 2 * 20 and pen["env_seconds"] > 0
