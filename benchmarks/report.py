@@ -68,15 +68,24 @@ def throughput_section() -> list[str]:
             f"## Throughput: {path.stem} (benchmarks/throughput.py)",
             "",
             f"commit {r['commit'][:8]}, machine {r['machine']}, backend {r['backend']}, "
-            f"float32 matmul ceiling {r['matmul_ceiling_gflops']:.1f} GFLOP/s, chunk {r['chunk']}, median of {r['reps']}.",
+            f"float32 matmul ceiling {r['matmul_ceiling_gflops']:.1f} GFLOP/s in XLA"
+            + (
+                f", {r['numpy_blas_ceiling_gflops']:.1f} in NumPy's BLAS"
+                if "numpy_blas_ceiling_gflops" in r
+                else ""
+            )
+            + f", chunk {r['chunk']}, median of {r['reps']}.",
             "",
-            "| case | seeds | updates/s per seed | updates/s total | MFLOP/update | GFLOP/s | % of ceiling |",
-            "| --- | --- | --- | --- | --- | --- | --- |",
+            "| case | seeds | updates/s per seed | updates/s total | MFLOP/update | GFLOP/s | % of XLA ceiling | % of BLAS ceiling |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for row in r["rows"]:
+            blas = row.get("fraction_of_blas_ceiling")
             lines.append(
                 f"| {row['case']} | {row['seeds']} | {row['updates_per_s_per_seed']:.1f} | {row['updates_per_s_total']:.1f} | "
-                f"{row['flops_per_update'] / 1e6:.1f} | {row['gflops_achieved']:.1f} | {100 * row['fraction_of_ceiling']:.0f}% |"
+                f"{row['flops_per_update'] / 1e6:.1f} | {row['gflops_achieved']:.1f} | {100 * row['fraction_of_ceiling']:.0f}% | "
+                + ("-" if blas is None else f"{100 * blas:.0f}%")
+                + " |"
             )
         for p in r.get("parallel_modes", []):
             lines.append(
@@ -84,10 +93,118 @@ def throughput_section() -> list[str]:
                 f"two single-threaded processes {p['processes_2x1_total']:.1f} updates/s ({p['processes_over_vmap']:.2f}x)."
             )
         ev = r["eval"]
+        env_part = (
+            f" ({ev['env_seconds']:.2f} s stepping the environments alone)"
+            if "env_seconds" in ev
+            else ""
+        )
         lines += [
-            f"\nEvaluation: {ev['episodes']} Hopper-v5 episodes x {ev['steps_per_episode']} steps in {ev['seconds']:.2f} s.",
+            f"\nEvaluation: {ev['episodes']} Hopper-v5 episodes x {ev['steps_per_episode']} steps in {ev['seconds']:.2f} s{env_part}.",
             "",
         ]
+        lines += _scaling_lines(r.get("scaling")) + _peer_lines(r.get("peers"))
+    return lines
+
+
+def _scaling_lines(scaling: dict | None) -> list[str]:
+    if not scaling:
+        return []
+    lines = [
+        "Scaling with seeds under vmap (updates/s in total):",
+        "",
+        "| case | seeds | total | per seed |",
+        "| --- | --- | --- | --- |",
+    ]
+    lines += [
+        f"| {x['case']} | {x['seeds']} | {x['updates_per_s_total']:.1f} | {x['updates_per_s_per_seed']:.1f} |"
+        for x in scaling["seeds"]
+    ]
+    lines += [
+        "",
+        "Scaling with the dataset's size (IQL, 1 seed):",
+        "",
+        "| transitions | updates/s |",
+        "| --- | --- |",
+    ]
+    lines += [
+        f"| {x['transitions']} | {x['updates_per_s_per_seed']:.1f} |" for x in scaling["data"]
+    ]
+    for m in scaling.get("memory", []):
+        lines.append(
+            f"\nPeak memory of one process with {m['transitions']} transitions and {m['seeds']} {m['algo']} seeds: "
+            f"{m['peak_rss_mb']:.0f} MB resident (the arrays: {m['dataset_mb']:.0f} MB)."
+        )
+    return lines + [""]
+
+
+def _peer_lines(peers: dict | None) -> list[str]:
+    if not peers or not peers.get("reference"):
+        return []
+    ref = peers["reference"]
+    lines = [
+        f"Against {ref['case']} (benchmarks/peers.py, torch {ref['torch']}, {ref['threads']} threads), "
+        f"timed in this run: {ref['updates_per_s']:.1f} updates/s.",
+        "",
+        "| vaco update (1 seed) | updates/s | ratio | issue's target |",
+        "| --- | --- | --- | --- |",
+    ]
+    for case, x in peers["ratios"].items():
+        lines.append(
+            f"| {case} | {x['updates_per_s']:.1f} | {x['ratio']:.2f}x | {x['target_ratio']:.2f}x |"
+        )
+    return lines + [""]
+
+
+def levers_section() -> list[str]:
+    lines = []
+    for path in sorted(RESULTS.glob("levers-*.json")):
+        r = json.loads(path.read_text())
+        lines += [
+            f"## Speed levers: {path.stem} (benchmarks/levers.py)",
+            "",
+            f"commit {r['commit'][:8]}, machine {r['machine']}; one twin-critic step (forward, backward, Adam) "
+            f"at batch {r['sizes']['batch']}, medians over interleaved passes.",
+            "",
+            "| twin critics | steps/s | against separate f32 |",
+            "| --- | --- | --- |",
+        ]
+        for name, value in r["twin_critic_steps_per_s"].items():
+            lines.append(f"| {name} | {value:.1f} | {r['ratios_to_separate_f32'][name]:.2f}x |")
+        mm = r["matmul_chain_gflops"]
+        lines += [
+            f"\nXLA matmul chain: float32 {mm['float32']:.0f}, bfloat16 {mm['bfloat16']:.0f} GFLOP/s.",
+            "",
+        ]
+    return lines
+
+
+def domains_section() -> list[str]:
+    lines = []
+    for path in sorted(RESULTS.glob("domains-*.json")):
+        r = json.loads(path.read_text())
+        lines += [
+            f"## AntMaze, Adroit and Kitchen: {path.stem} (benchmarks/domains.py)",
+            "",
+            f"commit {r['commit'][:8]}, machine {r['machine']}, 1 seed, batch 256, medians of {r['reps']} interleaved passes.",
+            "",
+            "| task | update | obs | act | updates/s | of Hopper's |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
+        for x in r["updates"]:
+            lines.append(
+                f"| {x['task']} | {x['update']} | {x['obs']} | {x['act']} | {x['updates_per_s']:.1f} | {x['ratio_to_hopper']:.2f}x |"
+            )
+        lines += [
+            "",
+            "| task | env | episodes | env steps | seconds | in the envs | env steps/s |",
+            "| --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for e in r["evaluation"]:
+            lines.append(
+                f"| {e['task']} | {e['env_id']} | {e['episodes']} | {e['env_steps']} | {e['seconds']:.2f} | "
+                f"{e['env_seconds']:.2f} | {e['env_steps_per_s']:.0f} |"
+            )
+        lines.append("")
     return lines
 
 
@@ -122,7 +239,7 @@ def main() -> None:
         "",
     ]
     lines += projectile_section() + meta_weight_section() + throughput_section()
-    lines += behaviour_section()
+    lines += behaviour_section() + levers_section() + domains_section()
     write_text(RESULTS / "RESULTS.md", "\n".join(lines) + "\n")
     print(f"wrote {RESULTS / 'RESULTS.md'}")
 

@@ -21,6 +21,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -49,15 +50,17 @@ CASES = [
 ]
 
 
-def synthetic_data(key: jax.Array) -> Batch:
+def synthetic_data(
+    key: jax.Array, obs_dim: int = OBS, act_dim: int = ACT, n_data: int = N_DATA
+) -> Batch:
     k = jax.random.split(key, 4)
-    obs = jax.random.normal(k[0], (N_DATA, OBS))
+    obs = jax.random.normal(k[0], (n_data, obs_dim))
     return Batch(
         obs,
-        jnp.tanh(jax.random.normal(k[1], (N_DATA, ACT))),
-        jax.random.normal(k[2], (N_DATA,)),
-        obs + 0.1 * jax.random.normal(k[3], (N_DATA, OBS)),
-        jnp.zeros(N_DATA),
+        jnp.tanh(jax.random.normal(k[1], (n_data, act_dim))),
+        jax.random.normal(k[2], (n_data,)),
+        obs + 0.1 * jax.random.normal(k[3], (n_data, obs_dim)),
+        jnp.zeros(n_data),
     )
 
 
@@ -71,44 +74,78 @@ def update_flops(update: object, state: object, data: Batch) -> float:
     return float(cost.get("flops", float("nan")))
 
 
-def time_case(
-    algo_name: str, overrides: dict, phase_index: int, n_seeds: int, reps: int, chunk: int = CHUNK
-) -> dict:
-    algo = make_algorithm(algo_name, OBS, ACT, overrides)
-    phase = algo.phases(10 * chunk)[phase_index]
-    keys = jax.vmap(jax.random.split)(jnp.stack([jax.random.PRNGKey(s) for s in range(n_seeds)]))
-    carry = Carry(jax.vmap(algo.init)(keys[:, 0]), keys[:, 1])
-    data = synthetic_data(jax.random.PRNGKey(123))
-    compiled = make_chunk(phase.update, chunk, BATCH, n_seeds).lower(carry, data).compile()
-    flops = update_flops(phase.update, jax.tree_util.tree_map(lambda x: x[0], carry.state), data)
-    carry, _ = compiled(carry, data)  # warm-up
-    jax.block_until_ready(carry)
-    times = []
-    for _ in range(reps):
+class Case:
+    """One phase's update compiled once as a chunk of ``chunk`` updates of ``n_seeds`` seeds,
+    at observation and action sizes ``dims``, on ``n_data`` synthetic transitions; `timed`
+    runs one chunk and returns its seconds (so that callers can interleave cases)."""
+
+    def __init__(
+        self,
+        algo_name: str,
+        overrides: dict,
+        phase_index: int,
+        n_seeds: int,
+        chunk: int = CHUNK,
+        dims: tuple[int, int] = (OBS, ACT),
+        n_data: int = N_DATA,
+    ) -> None:
+        algo = make_algorithm(algo_name, *dims, overrides)
+        phase = algo.phases(10 * chunk)[phase_index]
+        seeds = jnp.stack([jax.random.PRNGKey(s) for s in range(n_seeds)])
+        keys = jax.vmap(jax.random.split)(seeds)
+        self.carry = Carry(jax.vmap(algo.init)(keys[:, 0]), keys[:, 1])
+        self.data = synthetic_data(jax.random.PRNGKey(123), *dims, n_data=n_data)
+        self.compiled = (
+            make_chunk(phase.update, chunk, BATCH, n_seeds).lower(self.carry, self.data).compile()
+        )
+        one = jax.tree_util.tree_map(lambda x: x[0], self.carry.state)
+        self.flops = update_flops(phase.update, one, self.data)
+        self.n_seeds, self.chunk = n_seeds, chunk
+        self.timed()  # warm-up
+
+    def timed(self) -> float:
         t0 = time.perf_counter()
-        carry, metrics = compiled(carry, data)
+        self.carry, metrics = self.compiled(self.carry, self.data)
         jax.block_until_ready(metrics)
-        times.append(time.perf_counter() - t0)
-    per_seed = chunk / float(np.median(times))
-    return {
-        "seeds": n_seeds,
-        "updates_per_s_per_seed": per_seed,
-        "updates_per_s_total": per_seed * n_seeds,
-        "flops_per_update": flops,
-        "gflops_achieved": flops * per_seed * n_seeds / 1e9,
-    }
+        return time.perf_counter() - t0
+
+    def summary(self, times: list[float]) -> dict:
+        per_seed = self.chunk / float(np.median(times))
+        return {
+            "seeds": self.n_seeds,
+            "updates_per_s_per_seed": per_seed,
+            "updates_per_s_total": per_seed * self.n_seeds,
+            "flops_per_update": self.flops,
+            "gflops_achieved": self.flops * per_seed * self.n_seeds / 1e9,
+        }
 
 
-def matmul_ceiling(reps: int) -> float:
-    """float32 GFLOP/s of a 1024x1024 matmul chain inside one scan (median of reps)."""
+def time_case(
+    algo_name: str,
+    overrides: dict,
+    phase_index: int,
+    n_seeds: int,
+    reps: int,
+    chunk: int = CHUNK,
+    dims: tuple[int, int] = (OBS, ACT),
+    n_data: int = N_DATA,
+) -> dict:
+    """Updates/s of one phase's update (median of ``reps`` chunks; see `Case`)."""
+    case = Case(algo_name, overrides, phase_index, n_seeds, chunk, dims, n_data)
+    return case.summary([case.timed() for _ in range(reps)])
+
+
+def matmul_ceiling(reps: int, dtype: Any = jnp.float32) -> float:
+    """XLA's GFLOP/s on a chain of 1024x1024 matmuls in one compiled loop (median of reps),
+    in float32 unless ``dtype`` says otherwise."""
     n, steps = 1024, 20
-    a = jax.random.normal(jax.random.PRNGKey(0), (n, n)) / np.sqrt(n)
+    a = (jax.random.normal(jax.random.PRNGKey(0), (n, n)) / np.sqrt(n)).astype(dtype)
 
     @jax.jit
     def chain(x: jax.Array) -> jax.Array:
         return jax.lax.fori_loop(0, steps, lambda _, y: jnp.tanh(y @ a), x)
 
-    x = jax.random.normal(jax.random.PRNGKey(1), (n, n))
+    x = jax.random.normal(jax.random.PRNGKey(1), (n, n)).astype(dtype)
     jax.block_until_ready(chain(x))
     times = []
     for _ in range(reps):
@@ -118,9 +155,71 @@ def matmul_ceiling(reps: int) -> float:
     return 2 * n**3 * steps / float(np.median(times)) / 1e9
 
 
+def numpy_matmul_ceiling(reps: int, n: int = 2048) -> float:
+    """float32 GFLOP/s of one large NumPy matmul (the BLAS NumPy links: the MKL-class
+    ceiling of this CPU, outside XLA)."""
+    rng = np.random.default_rng(0)
+    a = rng.standard_normal((n, n), dtype=np.float32)
+    b = rng.standard_normal((n, n), dtype=np.float32)
+    a @ b  # warm-up
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        a @ b
+        times.append(time.perf_counter() - t0)
+    return 2 * n**3 / float(np.median(times)) / 1e9
+
+
+def scaling_with_seeds(reps: int, seeds: tuple[int, ...] = (1, 2, 5, 10)) -> list[dict]:
+    """Updates/s of IQL and the VACO bi-level step under vmap against the number of seeds."""
+    rows = []
+    for label, algo, phase in (("iql", "iql", 0), ("vaco bi-level", "vaco", 1)):
+        for n in seeds:
+            row = time_case(algo, {}, phase, n, reps)
+            rows.append({"case": label, "seeds": n, **row})
+            print(f"{label:<14} {n:>2} seeds: {row['updates_per_s_total']:8.1f} upd/s in total, "
+                  f"{row['updates_per_s_per_seed']:7.1f} per seed", flush=True)  # fmt: skip
+    return rows
+
+
+def scaling_with_data(reps: int, sizes: tuple[int, ...] = (100_000, 1_000_000, 2_000_000)) -> list:
+    """IQL updates/s (1 seed) against the dataset's size: sampling must stay flat."""
+    rows = []
+    for n in sizes:
+        row = time_case("iql", {}, 0, 1, reps, n_data=n)
+        rows.append({"transitions": n, **row})
+        print(f"iql on {n:>9} transitions: {row['updates_per_s_per_seed']:8.1f} upd/s", flush=True)
+    return rows
+
+
+MEMORY_WORKER = """
+import json, sys
+sys.path.insert(0, {root!r})
+def high_water_mb():  # VmHWM starts afresh with the new program (ru_maxrss survives exec)
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+from benchmarks.throughput import time_case
+before = high_water_mb()
+row = time_case({algo!r}, {{}}, {phase}, {seeds}, 1, n_data={n_data})
+print(json.dumps({{"peak_rss_mb": high_water_mb(), "rss_after_imports_mb": before, **row}}))
+"""
+
+
+def peak_memory(algo: str, phase: int, seeds: int, n_data: int) -> dict:
+    """Peak resident memory (Linux's VmHWM) of a fresh process that builds ``n_data``
+    transitions on the device and runs ``seeds`` seeds of ``algo`` on them."""
+    root = str(Path(__file__).resolve().parent.parent)
+    code = MEMORY_WORKER.format(root=root, algo=algo, phase=phase, seeds=seeds, n_data=n_data)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    row = json.loads(out.stdout.strip().splitlines()[-1])
+    data_mb = n_data * (2 * OBS + ACT + 2) * 4 / 2**20
+    return {"algo": algo, "seeds": seeds, "transitions": n_data, "dataset_mb": data_mb, **row}
+
+
 def eval_time(episodes: int = 10) -> dict:
     """10 Hopper-v5 episodes of a (random-init) policy, kept alive for the full 1000 steps."""
-    from vaco.evaluate import evaluate
+    from vaco.evaluate import evaluate, make_env
     from vaco.nets import Policy
 
     net = Policy((256, 256), ACT)
@@ -142,7 +241,53 @@ def eval_time(episodes: int = 10) -> dict:
         episodes,
         env_kwargs={"terminate_when_unhealthy": False},
     )
-    return {"episodes": episodes, "steps_per_episode": 1000, "seconds": time.perf_counter() - t0}
+    seconds = time.perf_counter() - t0
+    envs = [make_env("Hopper-v5", terminate_when_unhealthy=False) for _ in range(episodes)]
+    for k, env in enumerate(envs):
+        env.reset(seed=k)
+    zero = np.zeros(ACT, np.float32)
+    t0 = time.perf_counter()
+    for _ in range(1000):
+        for env in envs:
+            env.step(zero)
+    env_seconds = time.perf_counter() - t0
+    return {
+        "episodes": episodes,
+        "steps_per_episode": 1000,
+        "seconds": seconds,
+        "env_seconds": env_seconds,
+        "policy_and_rest_seconds": seconds - env_seconds,
+    }
+
+
+TARGETS = {
+    # update case: (multiple of the PyTorch IQL step the issue asks for)
+    "vaco bi-level, fastest form": 1.9,
+    "vaco-alg2 (value + bi-level), autodiff": 1.3,
+    "iql": 1.4 * 122 / 114,  # the issue's 1.4x JAX-CORL, in units of its CORL figure
+}
+
+
+def peer_ratios(rows: list[dict], reps: int) -> dict:
+    """vaco's 1-seed updates/s over the PyTorch eager IQL step (`benchmarks.peers`), timed
+    in this run with the same thread count; None entries when PyTorch is missing."""
+    from benchmarks import peers
+
+    if not peers.available():
+        print("PyTorch not installed: no peer reference (pip install torch)", flush=True)
+        return {"reference": None}
+    threads = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 2
+    ref = peers.corl_style_iql(threads, 200, reps)
+    one = {r["case"]: r["updates_per_s_per_seed"] for r in rows if r["seeds"] == 1}
+    bilevel = max(v for k, v in one.items() if k.startswith("vaco bi-level"))
+    ours = {**one, "vaco bi-level, fastest form": bilevel}
+    ratios = {}
+    for case, target in TARGETS.items():
+        ratio = ours[case] / ref["updates_per_s"]
+        ratios[case] = {"updates_per_s": ours[case], "ratio": ratio, "target_ratio": target}
+        print(f"{case:<40} {ours[case]:7.1f} upd/s = {ratio:.2f}x the PyTorch IQL step "
+              f"(target {target:.2f}x)", flush=True)  # fmt: skip
+    return {"reference": ref, "ratios": ratios}
 
 
 WORKER = """
@@ -191,17 +336,20 @@ def main() -> None:
     args = parser.parse_args()
     reps = 3 if args.quick else 7
     ceiling = matmul_ceiling(reps)
-    print(f"float32 matmul ceiling: {ceiling:.1f} GFLOP/s ({jax.default_backend()})", flush=True)
+    blas = numpy_matmul_ceiling(reps)
+    print(f"float32 matmul ceiling: XLA {ceiling:.1f}, NumPy BLAS {blas:.1f} GFLOP/s", flush=True)
     rows = []
     for label, algo, overrides, phase in CASES:
         for n_seeds in (int(s) for s in args.seeds.split(",")):
             row = {"case": label, **time_case(algo, overrides, phase, n_seeds, reps)}
             row["fraction_of_ceiling"] = row["gflops_achieved"] / ceiling
+            row["fraction_of_blas_ceiling"] = row["gflops_achieved"] / blas
             rows.append(row)
             print(
                 f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
                 f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
-                f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of ceiling)",
+                f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of XLA's, "
+                f"{100 * row['fraction_of_blas_ceiling']:.0f}% of BLAS's ceiling)",
                 flush=True,
             )
     parallel = []
@@ -216,9 +364,19 @@ def main() -> None:
             )
     ev = eval_time()
     print(
-        f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s",
+        f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s "
+        f"({ev['env_seconds']:.2f} s of it stepping the environments alone)",
         flush=True,
     )
+    scaling = {
+        "seeds": scaling_with_seeds(reps),
+        "data": scaling_with_data(reps),
+        "memory": [peak_memory("vaco", 1, 5, 2_000_000)],
+    }
+    m = scaling["memory"][0]
+    print(f"peak memory, 2M transitions and 5 VACO seeds: {m['peak_rss_mb']:.0f} MB "
+          f"(the data: {m['dataset_mb']:.0f} MB)", flush=True)  # fmt: skip
+    peers = peer_ratios(rows, reps)
     report = {
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
@@ -226,9 +384,12 @@ def main() -> None:
         "chunk": CHUNK,
         "reps": reps,
         "matmul_ceiling_gflops": ceiling,
+        "numpy_blas_ceiling_gflops": blas,
         "rows": rows,
         "parallel_modes": parallel,
         "eval": ev,
+        "scaling": scaling,
+        "peers": peers,
     }
     write_result(f"throughput-{machine_id()}", report)
 
