@@ -3,9 +3,11 @@ compiled chunk (`vaco.train.make_chunk`: a `lax.scan` of updates, `vmap`-ed over
 
 Hopper sizes: obs 11, act 3, batch 256, 256 hidden units, a synthetic 100k-transition dataset
 (update cost does not depend on the data's values). For each algorithm and 1, 2 and 5 seeds:
-updates/s per seed and in total (median of several timed chunks), FLOPs per update from
-XLA's cost analysis, achieved GFLOP/s as a fraction of a float32 matmul ceiling measured in
-the same run. Also: one process with all seeds under vmap against one single-threaded process
+updates/s per seed and in total, FLOPs per update from XLA's cost analysis, achieved GFLOP/s
+as a fraction of two float32 matmul ceilings (XLA's and NumPy's BLAS), and the ratio to a
+PyTorch eager IQL step in CORL's layout (`benchmarks.peers`, when PyTorch is installed).
+Every case is compiled once; the passes are interleaved (each pass times both ceilings,
+every case and the PyTorch step once) and the figures are medians over the passes. Also: one process with all seeds under vmap against one single-threaded process
 per core, and the time of 10 Hopper-v5 evaluation episodes of 1000 steps.
 
     python -m benchmarks.throughput            # writes benchmarks/results/throughput-<machine>.json
@@ -268,16 +270,26 @@ TARGETS = {
 }
 
 
-def peer_ratios(rows: list[dict], reps: int) -> dict:
-    """vaco's 1-seed updates/s over the PyTorch eager IQL step (`benchmarks.peers`), timed
-    in this run with the same thread count; None entries when PyTorch is missing."""
+PEER_UPDATES = 100
+
+
+def _peer_reference() -> Any:
+    """The PyTorch IQL step (`benchmarks.peers`) with this machine's thread count, or None
+    without PyTorch."""
     from benchmarks import peers
 
     if not peers.available():
         print("PyTorch not installed: no peer reference (pip install torch)", flush=True)
-        return {"reference": None}
+        return None
     threads = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 2
-    ref = peers.corl_style_iql(threads, 200, reps)
+    return peers.CorlStyleIQL(threads)
+
+
+def peer_ratios(rows: list[dict], ref: dict | None) -> dict:
+    """vaco's 1-seed updates/s over the PyTorch eager IQL step, both timed in the same
+    interleaved passes; no ratios without PyTorch."""
+    if ref is None:
+        return {"reference": None}
     one = {r["case"]: r["updates_per_s_per_seed"] for r in rows if r["seeds"] == 1}
     bilevel = max(v for k, v in one.items() if k.startswith("vaco bi-level"))
     ours = {**one, "vaco bi-level, fastest form": bilevel}
@@ -335,23 +347,36 @@ def main() -> None:
     parser.add_argument("--seeds", default="1,2,5")
     args = parser.parse_args()
     reps = 3 if args.quick else 7
-    ceiling = matmul_ceiling(reps)
-    blas = numpy_matmul_ceiling(reps)
+    seeds = [int(x) for x in args.seeds.split(",")]
+    cases = {(label, n): Case(algo, overrides, phase, n) for label, algo, overrides, phase in CASES
+             for n in seeds}  # fmt: skip
+    ref = _peer_reference()
+    # every timer once per pass, passes interleaved: the ceilings, each case, the peer
+    samples: dict[Any, list[float]] = {key: [] for key in cases}
+    xla, numpy_blas, peer = [], [], []
+    for _ in range(reps):
+        xla.append(matmul_ceiling(1))
+        numpy_blas.append(numpy_matmul_ceiling(1))
+        for key, case in cases.items():
+            samples[key].append(case.timed())
+        if ref is not None:
+            peer.append(ref.timed(PEER_UPDATES))
+    ceiling, blas = float(np.median(xla)), float(np.median(numpy_blas))
     print(f"float32 matmul ceiling: XLA {ceiling:.1f}, NumPy BLAS {blas:.1f} GFLOP/s", flush=True)
     rows = []
-    for label, algo, overrides, phase in CASES:
-        for n_seeds in (int(s) for s in args.seeds.split(",")):
-            row = {"case": label, **time_case(algo, overrides, phase, n_seeds, reps)}
-            row["fraction_of_ceiling"] = row["gflops_achieved"] / ceiling
-            row["fraction_of_blas_ceiling"] = row["gflops_achieved"] / blas
-            rows.append(row)
-            print(
-                f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
-                f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
-                f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of XLA's, "
-                f"{100 * row['fraction_of_blas_ceiling']:.0f}% of BLAS's ceiling)",
-                flush=True,
-            )
+    for (label, n_seeds), case in cases.items():
+        row = {"case": label, **case.summary(samples[(label, n_seeds)])}
+        row["fraction_of_ceiling"] = row["gflops_achieved"] / ceiling
+        row["fraction_of_blas_ceiling"] = row["gflops_achieved"] / blas
+        rows.append(row)
+        print(
+            f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
+            f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
+            f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of XLA's, "
+            f"{100 * row['fraction_of_blas_ceiling']:.0f}% of BLAS's ceiling)",
+            flush=True,
+        )
+    del cases
     parallel = []
     if jax.default_backend() == "cpu" and (os.cpu_count() or 1) >= 2:
         for algo, phase in (("iql", 0), ("vaco", 1)):
@@ -376,7 +401,7 @@ def main() -> None:
     m = scaling["memory"][0]
     print(f"peak memory, 2M transitions and 5 VACO seeds: {m['peak_rss_mb']:.0f} MB "
           f"(the data: {m['dataset_mb']:.0f} MB)", flush=True)  # fmt: skip
-    peers = peer_ratios(rows, reps)
+    peers = peer_ratios(rows, None if ref is None else ref.summary(PEER_UPDATES, peer))
     report = {
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
