@@ -118,7 +118,7 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         group.budget = {
             "steps_per_phase": result.get("steps_per_phase"),
             "eval_every": run_cfg.get("eval_every"),
-            "eval_episodes": run_cfg.get("eval_episodes"),
+            "eval_episodes": result.get("eval_episodes", run_cfg.get("eval_episodes")),
         }
         for seed, entry in result.get("per_seed", {}).items():
             if "score" not in entry["final"] or int(seed) in group.seeds:
