@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import importlib.util
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -112,6 +112,13 @@ class Episodes(NamedTuple):
     returns: np.ndarray
     success: np.ndarray | None
 
+    def record(self, step: int) -> dict[str, Any]:
+        """The evaluation as a run keeps it (`vaco.run.Progress.evals`)."""
+        record: dict[str, Any] = {"step": step, "returns": self.returns.tolist()}
+        if self.success is not None:
+            record["success"] = self.success.tolist()
+        return record
+
 
 def _episode_success(metric: SuccessMetric, info: dict[str, Any], so_far: float) -> float:
     if metric == "success":
@@ -143,8 +150,7 @@ def evaluate(
     """
     spec = EvalEnv(env) if isinstance(env, str) else env
     if env_kwargs:
-        spec = EvalEnv(spec.id, {**spec.kwargs, **env_kwargs}, spec.max_episode_steps,
-                       spec.obs_keys, spec.success)  # fmt: skip
+        spec = replace(spec, kwargs={**spec.kwargs, **env_kwargs})
     n_seeds = len(seeds)
     envs = [[spec.make() for _ in range(episodes)] for _ in seeds]
     obs_list = []

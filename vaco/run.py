@@ -211,9 +211,12 @@ class Carry(NamedTuple):
     key: jax.Array
 
 
-def eval_env_for(config: RunConfig, info: DatasetInfo, domain: Domain) -> EvalEnv | None:
+def eval_env_for(
+    config: RunConfig, info: DatasetInfo, domain: Domain, keys: list[str] | None
+) -> EvalEnv | None:
     """The evaluation env: ``--env`` or the dataset's stored spec (a Minari eval spec keeps
-    its keyword arguments), made D4RL's by the domain's keyword arguments and step limit."""
+    its keyword arguments), made D4RL's by the domain's keyword arguments and step limit,
+    flattening dict observations in the order ``keys``."""
     stored = info.extra.get("eval_env") or {}
     env_id = config.env or stored.get("id") or info.env_id
     if not env_id:
@@ -221,7 +224,6 @@ def eval_env_for(config: RunConfig, info: DatasetInfo, domain: Domain) -> EvalEn
     same = stored.get("id") == env_id
     kwargs = {**(stored.get("kwargs") or {} if same else {}), **domain.eval_env_kwargs}
     steps = domain.eval_max_steps or (stored.get("max_episode_steps") if same else None)
-    keys = info.extra.get("obs_keys") or domain.obs_keys
     return EvalEnv(env_id, kwargs, steps, None if keys is None else tuple(keys), domain.success)
 
 
@@ -248,7 +250,9 @@ class Run:
         self.dataset = load_dataset(config.dataset, env=config.env)
         info = self.dataset.info
         self.domain = domain_of(config.env, info.env_id, info.name)
-        self.eval_env = eval_env_for(config, info, self.domain)
+        # the order the observations were flattened in: the stored run's, else the reader's
+        keys = info.extra.get("obs_keys") if prep is None else prep.obs_keys
+        self.eval_env = eval_env_for(config, info, self.domain, keys)
         self.env_id = None if self.eval_env is None else self.eval_env.id
         self.eval_episodes = config.eval_episodes or self.domain.eval_episodes
         bounds = None
@@ -279,8 +283,6 @@ class Run:
                 f"observations, the dataset has {self.dataset.obs_dim}; train a new run on it"
             )
         self.prep = prep
-        if self.eval_env is not None and prep.obs_keys is not None:
-            self.eval_env = dataclasses.replace(self.eval_env, obs_keys=tuple(prep.obs_keys))
         self.algo: Algorithm[Any] = ALGORITHMS[config.algo].cls(
             self.config, self.dataset.obs_dim, self.dataset.act_dim
         )
@@ -458,13 +460,10 @@ def evaluate_run(
     evaluated = run.evaluate(state, episodes or run.eval_episodes, seeds)
     if evaluated is None:
         raise VacoError("no evaluation environment; pass --env when training")
-    record: dict[str, Any] = {"step": -1, "returns": evaluated.returns.tolist()}
-    if evaluated.success is not None:
-        record["success"] = evaluated.success.tolist()
     return {
         "algo": run.run.algo,
         "dataset": run.dataset.info.name,
         "env_id": run.env_id,
         "seeds": seeds,
-        **summarize(run, [record], seeds),
+        **summarize(run, [evaluated.record(-1)], seeds),
     }

@@ -190,10 +190,7 @@ class Loop:
             return
         returns, success = episodes
         g = self.progress.global_step
-        record: dict[str, Any] = {"step": g, "returns": returns.tolist()}
-        if success is not None:
-            record["success"] = success.tolist()
-        self.progress.evals.append(record)
+        self.progress.evals.append(episodes.record(g))
         for i, seed in enumerate(self.run.seeds):
             row = {
                 "eval/return_mean": float(returns[i].mean()),
