@@ -19,7 +19,6 @@ evaluation env is exactly the one a run would build. Needs the robotics and mina
 from __future__ import annotations
 
 import argparse
-import os
 import tempfile
 import time
 from pathlib import Path
@@ -30,7 +29,7 @@ import numpy as np
 
 from benchmarks.common import RESULTS
 from benchmarks.throughput import Case
-from vaco.data.ports import record_port
+from vaco.data.ports import minari_directory, record_port
 from vaco.io import write_json
 from vaco.provenance import machine_id, stamp
 from vaco.run import Run, RunConfig
@@ -130,23 +129,15 @@ def main(argv: list[str] | None = None) -> Path:
         print(f"{r['task']:<20} {r['update']:<14} obs {r['obs']:>2} act {r['act']:>2}: "
               f"{r['updates_per_s']:7.1f} upd/s ({r['ratio_to_hopper']:.2f} of Hopper's)")  # fmt: skip
     evals = []
-    with tempfile.TemporaryDirectory() as root:
-        old = os.environ.get("MINARI_DATASETS_PATH")
-        os.environ["MINARI_DATASETS_PATH"] = root
-        try:
-            for task, (port, _, _, steps) in tasks.items():
-                if port is None:
-                    continue
-                e = eval_speed(task, port, steps, episodes)
-                evals.append(e)
-                print(f"{task:<20} {e['episodes']:>3} episodes, {e['env_steps']} steps: "
-                      f"{e['seconds']:.2f} s ({e['env_seconds']:.2f} s in the envs, "
-                      f"{e['env_steps_per_s']:.0f} steps/s)", flush=True)  # fmt: skip
-        finally:
-            if old is None:
-                os.environ.pop("MINARI_DATASETS_PATH", None)
-            else:
-                os.environ["MINARI_DATASETS_PATH"] = old
+    with tempfile.TemporaryDirectory() as root, minari_directory(root):
+        for task, (port, _, _, steps) in tasks.items():
+            if port is None:
+                continue
+            e = eval_speed(task, port, steps, episodes)
+            evals.append(e)
+            print(f"{task:<20} {e['episodes']:>3} episodes, {e['env_steps']} steps: "
+                  f"{e['seconds']:.2f} s ({e['env_seconds']:.2f} s in the envs, "
+                  f"{e['env_steps_per_s']:.0f} steps/s)", flush=True)  # fmt: skip
     report = {
         **stamp(),
         "backend": jax.default_backend(),

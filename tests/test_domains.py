@@ -5,7 +5,6 @@ read back, trained on by every algorithm and evaluated in the real environments.
 from __future__ import annotations
 
 import dataclasses
-import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from conftest import TINY
 
 from vaco.data import load_dataset, read_hdf5
 from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_observation
-from vaco.data.ports import record_port
+from vaco.data.ports import minari_directory, record_port
 from vaco.errors import VacoError
 from vaco.evaluate import make_env
 from vaco.run import Run, RunConfig
@@ -36,19 +35,11 @@ ONE_PER_CLASS = ["bc", "td3", "td3bc", "iql", "cql", "bc-awr", "vaco"]
 @pytest.fixture(scope="module")
 def ports(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]:
     """One small port dataset per domain, in a Minari directory of its own."""
-    root = tmp_path_factory.mktemp("minari")
-    old = os.environ.get("MINARI_DATASETS_PATH")
-    os.environ["MINARI_DATASETS_PATH"] = str(root)
-    try:
-        ids = {}
-        for domain, (task, dataset_id) in PORTS.items():
-            ids[domain] = record_port(task, dataset_id, EPISODES, STEPS, seed=0)
-        yield ids
-    finally:
-        if old is None:
-            os.environ.pop("MINARI_DATASETS_PATH", None)
-        else:
-            os.environ["MINARI_DATASETS_PATH"] = old
+    with minari_directory(tmp_path_factory.mktemp("minari")):
+        yield {
+            domain: record_port(task, dataset_id, EPISODES, STEPS, seed=0)
+            for domain, (task, dataset_id) in PORTS.items()
+        }
 
 
 def _episodes(dataset_id: str) -> list[minari.EpisodeData]:

@@ -20,14 +20,17 @@ Needs the ``vaco[robotics]`` and ``vaco[minari]`` extras.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from copy import deepcopy
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from vaco.data.domains import ADROIT_ENVS, ANTMAZE_EVAL_MAPS, KITCHEN_TASKS
+from vaco.data.domains import ADROIT_ENVS, ANTMAZE_EVAL_MAPS, D4RL_ANTMAZE_ENVS, KITCHEN_TASKS
 from vaco.errors import VacoError
 from vaco.evaluate import make_env
 
@@ -72,13 +75,10 @@ def _step_callbacks() -> dict[str, Any]:
     return {"antmaze": AntMazeInfos, "adroit": AdroitInfos, "kitchen": KitchenInfos}
 
 
-def port_env(task: str, max_episode_steps: int) -> tuple[str, str, dict[str, Any]]:
+def port_env(task: str) -> tuple[str, str, dict[str, Any]]:
     """(domain, env id, kwargs) of a port task: ``antmaze-umaze``, ``pen``, ``kitchen-mixed``."""
-    if task.startswith("antmaze-"):
-        size = task.split("-")[1]
-        env_id = {"umaze": "AntMaze_UMaze-v4", "medium": "AntMaze_Medium-v4"}.get(size)
-        if env_id is None:
-            raise VacoError(f"unknown AntMaze task '{task}'; use antmaze-umaze or antmaze-medium")
+    if task.removeprefix("antmaze-") in D4RL_ANTMAZE_ENVS:
+        env_id = D4RL_ANTMAZE_ENVS[task.removeprefix("antmaze-")]
         return "antmaze", env_id, {"continuing_task": True, "reset_target": False}
     if task in ADROIT_ENVS:
         return "adroit", ADROIT_ENVS[task], {}
@@ -90,7 +90,7 @@ def port_env(task: str, max_episode_steps: int) -> tuple[str, str, dict[str, Any
         }
         return "kitchen", "FrankaKitchen-v1", kwargs
     raise VacoError(
-        f"unknown port task '{task}'; use antmaze-umaze, antmaze-medium, "
+        f"unknown port task '{task}'; use antmaze-{{{','.join(D4RL_ANTMAZE_ENVS)}}}, "
         f"{', '.join(ADROIT_ENVS)} or kitchen-{{{','.join(KITCHEN_TASKS)}}}"
     )
 
@@ -108,7 +108,7 @@ def record_port(
     import minari
     from minari import DataCollector
 
-    domain, env_id, kwargs = port_env(task, max_episode_steps)
+    domain, env_id, kwargs = port_env(task)
     if dataset_id in minari.list_local_datasets():
         raise VacoError(f"Minari dataset {dataset_id} already exists; delete it first")
     env = make_env(env_id, max_episode_steps=max_episode_steps, **kwargs)
@@ -145,6 +145,20 @@ def record_port(
     )
     collector.close()
     return dataset_id
+
+
+@contextmanager
+def minari_directory(root: str | Path) -> Iterator[Path]:
+    """Minari's datasets under ``root`` (``MINARI_DATASETS_PATH``) while the block runs."""
+    old = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(root)
+    try:
+        yield Path(root)
+    finally:
+        if old is None:
+            os.environ.pop("MINARI_DATASETS_PATH", None)
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = old
 
 
 def _start_at_goal(env: Any, rng: np.random.Generator, first_seed: int) -> tuple[int, Any]:
