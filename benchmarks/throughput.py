@@ -172,6 +172,85 @@ def numpy_matmul_ceiling(reps: int, n: int = 2048) -> float:
     return 2 * n**3 / float(np.median(times)) / 1e9
 
 
+def shape_ceilings(reps: int, n: int = BATCH, width: int = 256) -> tuple[float, float]:
+    """float32 GFLOP/s at the updates' own matmul shape, ``(batch x width) @ (width x width)``
+    (256 x 256 x 256 at Hopper's sizes: most of every update's FLOPs): NumPy's BLAS on one
+    product at a time, and XLA on a chain of them in one compiled loop (medians of reps).
+    These are what the updates could reach if their matmuls were all they did."""
+    rng = np.random.default_rng(0)
+    a = rng.standard_normal((n, width), dtype=np.float32)
+    w = (rng.standard_normal((width, width)) / np.sqrt(width)).astype(np.float32)
+    inner = 200
+    blas = []
+    a @ w  # warm-up
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        for _ in range(inner):
+            a @ w
+        blas.append(time.perf_counter() - t0)
+    ws = [jnp.asarray(np.roll(w, k, axis=0)) for k in range(4)]
+
+    @jax.jit
+    def chain(x: jax.Array) -> jax.Array:
+        def body(y: jax.Array, _: None) -> tuple[jax.Array, None]:
+            for m in ws:
+                y = jnp.maximum(y @ m, 0.0) + 1e-3
+            return y, None
+
+        return jax.lax.scan(body, x, None, length=inner // 4)[0]
+
+    x = jnp.asarray(a)
+    jax.block_until_ready(chain(x))
+    xla = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        jax.block_until_ready(chain(x))
+        xla.append(time.perf_counter() - t0)
+    flops = 2 * n * width * width * inner
+    return flops / float(np.median(blas)) / 1e9, flops / float(np.median(xla)) / 1e9
+
+
+def op_time_shares(case: Case, chunks: int = 3) -> dict | None:
+    """Where one case's time goes, from a JAX profiler trace of ``chunks`` chunks: XLA's
+    per-thunk times summed over threads, split into matmul kernels (``dot`` thunks and the
+    YNNPACK dot fusions XLA:CPU emits for them) and everything else. None when the trace
+    has no thunk events (another backend or JAX version)."""
+    import gzip
+    import re
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        jax.profiler.start_trace(tmp, create_perfetto_trace=True)
+        wall = sum(case.timed() for _ in range(chunks))
+        jax.profiler.stop_trace()
+        traces = sorted(Path(tmp).rglob("*.trace.json.gz"))
+        if not traces:
+            return None
+        with gzip.open(traces[-1]) as f:
+            events = json.load(f)["traceEvents"]
+    wrappers = ("ThunkExecutor", "$", "SlinkyThreadPool", "PjitFunction", "end:")
+    times: dict[str, float] = {}
+    for e in events:
+        name = e.get("name", "")
+        if e.get("ph") != "X" or name.startswith(wrappers):
+            continue
+        kind = re.sub(r"[.\d]+$", "", name)
+        times[kind] = times.get(kind, 0.0) + e["dur"] * 1e-6
+    if not times:
+        return None
+    updates = chunks * case.chunk
+    matmul = sum(v for k, v in times.items() if k in ("dot", "ynn_fusion"))
+    total = sum(times.values())
+    top = sorted(times.items(), key=lambda kv: -kv[1])[:8]
+    return {
+        "wall_ms_per_update_traced": 1e3 * wall / updates,
+        "op_ms_per_update": 1e3 * total / updates,
+        "matmul_ms_per_update": 1e3 * matmul / updates,
+        "matmul_share": matmul / total,
+        "top_ops_ms_per_update": {k: 1e3 * v / updates for k, v in top},
+    }
+
+
 def scaling_with_seeds(reps: int, seeds: tuple[int, ...] = (1, 2, 5, 10)) -> list[dict]:
     """Updates/s of IQL and the VACO bi-level step under vmap against the number of seeds."""
     rows = []
@@ -285,20 +364,35 @@ def _peer_reference() -> Any:
     return peers.CorlStyleIQL(threads)
 
 
-def peer_ratios(rows: list[dict], ref: dict | None) -> dict:
+def peer_ratios(rows: list[dict], ref: dict | None, ceilings: dict[str, float]) -> dict:
     """vaco's 1-seed updates/s over the PyTorch eager IQL step, both timed in the same
-    interleaved passes; no ratios without PyTorch."""
+    interleaved passes, and what each target needs: the GFLOP/s it takes at the case's FLOPs,
+    as a fraction of every measured ceiling. No ratios without PyTorch."""
     if ref is None:
         return {"reference": None}
-    one = {r["case"]: r["updates_per_s_per_seed"] for r in rows if r["seeds"] == 1}
-    bilevel = max(v for k, v in one.items() if k.startswith("vaco bi-level"))
+    one = {r["case"]: r for r in rows if r["seeds"] == 1}
+    bilevel = max(
+        (r for k, r in one.items() if k.startswith("vaco bi-level")),
+        key=lambda r: r["updates_per_s_per_seed"],
+    )
     ours = {**one, "vaco bi-level, fastest form": bilevel}
     ratios = {}
     for case, target in TARGETS.items():
-        ratio = ours[case] / ref["updates_per_s"]
-        ratios[case] = {"updates_per_s": ours[case], "ratio": ratio, "target_ratio": target}
-        print(f"{case:<40} {ours[case]:7.1f} upd/s = {ratio:.2f}x the PyTorch IQL step "
-              f"(target {target:.2f}x)", flush=True)  # fmt: skip
+        row = ours[case]
+        speed = row["updates_per_s_per_seed"]
+        ratio = speed / ref["updates_per_s"]
+        needed = target * ref["updates_per_s"] * row["flops_per_update"] / 1e9
+        ratios[case] = {
+            "updates_per_s": speed,
+            "ratio": ratio,
+            "target_ratio": target,
+            "gflops_achieved": row["gflops_achieved"],
+            "gflops_needed": needed,
+            "needed_fraction_of": {name: needed / value for name, value in ceilings.items()},
+        }
+        shares = ", ".join(f"{100 * needed / v:.0f}% of {k}" for k, v in ceilings.items())
+        print(f"{case:<40} {speed:7.1f} upd/s = {ratio:.2f}x the PyTorch IQL step "
+              f"(target {target:.2f}x: {needed:.0f} GFLOP/s, {shares})", flush=True)  # fmt: skip
     return {"reference": ref, "ratios": ratios}
 
 
@@ -353,29 +447,50 @@ def main() -> None:
     ref = _peer_reference()
     # every timer once per pass, passes interleaved: the ceilings, each case, the peer
     samples: dict[Any, list[float]] = {key: [] for key in cases}
-    xla, numpy_blas, peer = [], [], []
+    xla, numpy_blas, shape_blas, shape_xla, peer = [], [], [], [], []
     for _ in range(reps):
         xla.append(matmul_ceiling(1))
         numpy_blas.append(numpy_matmul_ceiling(1))
+        at_shape = shape_ceilings(1)
+        shape_blas.append(at_shape[0])
+        shape_xla.append(at_shape[1])
         for key, case in cases.items():
             samples[key].append(case.timed())
         if ref is not None:
             peer.append(ref.timed(PEER_UPDATES))
     ceiling, blas = float(np.median(xla)), float(np.median(numpy_blas))
-    print(f"float32 matmul ceiling: XLA {ceiling:.1f}, NumPy BLAS {blas:.1f} GFLOP/s", flush=True)
+    ceilings = {
+        "BLAS 2048^3": blas,
+        "XLA 1024^3": ceiling,
+        "BLAS 256^3": float(np.median(shape_blas)),
+        "XLA 256^3": float(np.median(shape_xla)),
+    }
+    print("float32 matmul ceilings (GFLOP/s): "
+          + ", ".join(f"{k} {v:.1f}" for k, v in ceilings.items()), flush=True)  # fmt: skip
     rows = []
     for (label, n_seeds), case in cases.items():
         row = {"case": label, **case.summary(samples[(label, n_seeds)])}
         row["fraction_of_ceiling"] = row["gflops_achieved"] / ceiling
         row["fraction_of_blas_ceiling"] = row["gflops_achieved"] / blas
+        row["fraction_of_shape_ceiling"] = row["gflops_achieved"] / ceilings["XLA 256^3"]
         rows.append(row)
         print(
             f"{label:<30} seeds {n_seeds}: {row['updates_per_s_per_seed']:8.1f} upd/s/seed "
             f"{row['updates_per_s_total']:8.1f} total  {row['flops_per_update'] / 1e6:7.1f} MFLOP/upd  "
             f"{row['gflops_achieved']:6.1f} GFLOP/s ({100 * row['fraction_of_ceiling']:.0f}% of XLA's, "
-            f"{100 * row['fraction_of_blas_ceiling']:.0f}% of BLAS's ceiling)",
+            f"{100 * row['fraction_of_blas_ceiling']:.0f}% of BLAS's ceiling, "
+            f"{100 * row['fraction_of_shape_ceiling']:.0f}% of XLA's at 256^3)",
             flush=True,
         )
+    shares = {}
+    for label in ("iql", "vaco bi-level, closed-form", "vaco-alg2 (value + bi-level), autodiff"):
+        if (label, 1) in cases:
+            shares[label] = op_time_shares(cases[(label, 1)])
+            got = shares[label]
+            if got is not None:
+                print(f"{label:<40} traced: {got['op_ms_per_update']:.2f} ms of XLA ops per "
+                      f"update (both threads), {100 * got['matmul_share']:.0f}% in matmuls",
+                      flush=True)  # fmt: skip
     del cases
     parallel = []
     if jax.default_backend() == "cpu" and (os.cpu_count() or 1) >= 2:
@@ -387,10 +502,15 @@ def main() -> None:
                 f"{p['processes_2x1_total']:.1f} upd/s ({p['processes_over_vmap']:.2f}x)",
                 flush=True,
             )
-    ev = eval_time()
+    evals = [eval_time() for _ in range(reps)]
+    ev = {
+        **{k: float(np.median([e[k] for e in evals])) for k in evals[0]},
+        "samples_seconds": [e["seconds"] for e in evals],
+    }
     print(
-        f"evaluation: {ev['episodes']} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s "
-        f"({ev['env_seconds']:.2f} s of it stepping the environments alone)",
+        f"evaluation: {ev['episodes']:.0f} Hopper-v5 episodes x 1000 steps in {ev['seconds']:.2f} s "
+        f"({ev['env_seconds']:.2f} s of it stepping the environments alone; median of {reps}, "
+        f"slowest {max(ev['samples_seconds']):.2f} s)",
         flush=True,
     )
     scaling = {
@@ -401,7 +521,7 @@ def main() -> None:
     m = scaling["memory"][0]
     print(f"peak memory, 2M transitions and 5 VACO seeds: {m['peak_rss_mb']:.0f} MB "
           f"(the data: {m['dataset_mb']:.0f} MB)", flush=True)  # fmt: skip
-    peers = peer_ratios(rows, None if ref is None else ref.summary(PEER_UPDATES, peer))
+    peers = peer_ratios(rows, None if ref is None else ref.summary(PEER_UPDATES, peer), ceilings)
     report = {
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
@@ -410,7 +530,9 @@ def main() -> None:
         "reps": reps,
         "matmul_ceiling_gflops": ceiling,
         "numpy_blas_ceiling_gflops": blas,
+        "ceilings_gflops": ceilings,
         "rows": rows,
+        "op_time_shares": shares,
         "parallel_modes": parallel,
         "eval": ev,
         "scaling": scaling,
