@@ -76,17 +76,35 @@ def throughput_section() -> list[str]:
             )
             + f", chunk {r['chunk']}, median of {r['reps']}.",
             "",
-            "| case | seeds | updates/s per seed | updates/s total | MFLOP/update | GFLOP/s | % of XLA ceiling | % of BLAS ceiling |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        if "ceilings_gflops" in r:
+            lines += [
+                "float32 matmul ceilings (GFLOP/s), measured in the same passes: "
+                + ", ".join(f"{k} {v:.1f}" for k, v in r["ceilings_gflops"].items())
+                + " (256^3 is the updates' own shape: batch 256 by 256 hidden units).",
+                "",
+            ]
+        lines += [
+            "| case | seeds | updates/s per seed | updates/s total | MFLOP/update | GFLOP/s | % of XLA ceiling | % of BLAS ceiling | % of XLA at 256^3 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for row in r["rows"]:
             blas = row.get("fraction_of_blas_ceiling")
+            shape = row.get("fraction_of_shape_ceiling")
             lines.append(
                 f"| {row['case']} | {row['seeds']} | {row['updates_per_s_per_seed']:.1f} | {row['updates_per_s_total']:.1f} | "
                 f"{row['flops_per_update'] / 1e6:.1f} | {row['gflops_achieved']:.1f} | {100 * row['fraction_of_ceiling']:.0f}% | "
-                + ("-" if blas is None else f"{100 * blas:.0f}%")
+                + " | ".join("-" if x is None else f"{100 * x:.0f}%" for x in (blas, shape))
                 + " |"
             )
+        for case, got in (r.get("op_time_shares") or {}).items():
+            if got:
+                top = ", ".join(f"{k} {v:.2f}" for k, v in got["top_ops_ms_per_update"].items())
+                lines.append(
+                    f"\n{case}, profiled: {got['op_ms_per_update']:.2f} ms of XLA thunks per update "
+                    f"(both threads; {got['wall_ms_per_update_traced']:.2f} ms wall while traced), "
+                    f"{100 * got['matmul_share']:.0f}% of it in matmul kernels. Largest (ms): {top}."
+                )
         for p in r.get("parallel_modes", []):
             lines.append(
                 f"\n2 seeds of {p['algo']}: vmap in one process {p['vmap_2_seeds_total']:.1f} updates/s, "
@@ -98,8 +116,13 @@ def throughput_section() -> list[str]:
             if "env_seconds" in ev
             else ""
         )
+        spread = (
+            f", median of {len(ev['samples_seconds'])} (slowest {max(ev['samples_seconds']):.2f} s)"
+            if "samples_seconds" in ev
+            else ""
+        )
         lines += [
-            f"\nEvaluation: {ev['episodes']} Hopper-v5 episodes x {ev['steps_per_episode']} steps in {ev['seconds']:.2f} s{env_part}.",
+            f"\nEvaluation: {ev['episodes']:.0f} Hopper-v5 episodes x {ev['steps_per_episode']:.0f} steps in {ev['seconds']:.2f} s{env_part}{spread}.",
             "",
         ]
         lines += _scaling_lines(r.get("scaling")) + _peer_lines(r.get("peers"))
@@ -145,12 +168,20 @@ def _peer_lines(peers: dict | None) -> list[str]:
         f"Against {ref['case']} (benchmarks/peers.py, torch {ref['torch']}, {ref['threads']} threads), "
         f"timed in this run: {ref['updates_per_s']:.1f} updates/s.",
         "",
-        "| vaco update (1 seed) | updates/s | ratio | issue's target |",
-        "| --- | --- | --- | --- |",
+        "| vaco update (1 seed) | updates/s | ratio | issue's target | GFLOP/s achieved | GFLOP/s the target needs | needed, as a share of each ceiling |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for case, x in peers["ratios"].items():
+        need = x.get("needed_fraction_of")
         lines.append(
-            f"| {case} | {x['updates_per_s']:.1f} | {x['ratio']:.2f}x | {x['target_ratio']:.2f}x |"
+            f"| {case} | {x['updates_per_s']:.1f} | {x['ratio']:.2f}x | {x['target_ratio']:.2f}x | "
+            + (
+                f"{x['gflops_achieved']:.1f} | {x['gflops_needed']:.1f} | "
+                + ", ".join(f"{100 * v:.0f}% of {k}" for k, v in need.items())
+                if need
+                else "- | - | -"
+            )
+            + " |"
         )
     return lines + [""]
 
