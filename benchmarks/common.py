@@ -11,8 +11,9 @@ from vaco.provenance import stamp
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def write_result(stem: str, report: dict[str, Any]) -> Path:
-    """Write ``report`` to benchmarks/results/STEM.json, stamped with commit and machine."""
-    path = write_json(RESULTS / f"{stem}.json", {**stamp(), **report})
+def write_result(stem: str, report: dict[str, Any], out: str | None = None) -> Path:
+    """Write ``report`` to benchmarks/results/STEM.json (or to ``out``), stamped with commit
+    and machine."""
+    path = write_json(Path(out) if out else RESULTS / f"{stem}.json", {**stamp(), **report})
     print(f"wrote {path}")
     return path

@@ -27,11 +27,10 @@ from typing import Any
 import jax
 import numpy as np
 
-from benchmarks.common import RESULTS
+from benchmarks.common import write_result
 from benchmarks.throughput import Case
 from vaco.data.ports import minari_directory, record_port
-from vaco.io import write_json
-from vaco.provenance import machine_id, stamp
+from vaco.provenance import machine_id
 from vaco.run import Run, RunConfig
 
 TASKS = {
@@ -139,17 +138,13 @@ def main(argv: list[str] | None = None) -> Path:
                   f"{e['seconds']:.2f} s ({e['env_seconds']:.2f} s in the envs, "
                   f"{e['env_steps_per_s']:.0f} steps/s)", flush=True)  # fmt: skip
     report = {
-        **stamp(),
         "backend": jax.default_backend(),
         "tiny": args.tiny,
         "reps": args.reps,
         "updates": rows,
         "evaluation": evals,
     }
-    out = Path(args.out) if args.out else RESULTS / f"domains-{machine_id()}.json"
-    write_json(out, report)
-    print(f"wrote {out}")
-    return out
+    return write_result(f"domains-{machine_id()}", report, args.out)
 
 
 if __name__ == "__main__":

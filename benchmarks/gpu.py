@@ -26,11 +26,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from benchmarks.common import RESULTS
+from benchmarks.common import write_result
 from benchmarks.throughput import BATCH, CASES, synthetic_data, time_case
 from vaco.algos import make_algorithm
-from vaco.io import write_json
-from vaco.provenance import machine_id, stamp
+from vaco.provenance import machine_id
 from vaco.run import Carry
 from vaco.train import make_chunk
 
@@ -120,9 +119,7 @@ def main(argv: list[str] | None = None) -> Path:
             f"{e['episodes']} evaluation episodes of {e['steps_per_episode']} steps: {e['seconds']:.2f} s",
             flush=True,
         )
-    path = Path(args.out) if args.out else RESULTS / f"gpu-{machine_id()}.json"
     report = {
-        **stamp(),
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
         "tiny": args.tiny,
@@ -130,9 +127,7 @@ def main(argv: list[str] | None = None) -> Path:
         "vaco_runs": runs,
         "evaluation": evals,
     }
-    write_json(path, report)
-    print(f"wrote {path}")
-    return path
+    return write_result(f"gpu-{machine_id()}", report, args.out)
 
 
 if __name__ == "__main__":

@@ -209,6 +209,29 @@ def levers_section() -> list[str]:
     return lines
 
 
+def physics_section() -> list[str]:
+    lines = []
+    for path in sorted(RESULTS.glob("physics-*.json")):
+        r = json.loads(path.read_text())
+        base = r["seconds"]["gymnasium"]
+        lines += [
+            f"## Batched physics for evaluation: {path.stem} (benchmarks/physics.py)",
+            "",
+            f"commit {r['commit'][:8]}, machine {r['machine']}; {r['envs']} {r['env']} environments, "
+            f"{r['steps']} steps of the same random actions, medians of {r['passes']} interleaved passes.",
+            "",
+            "| stepping | seconds | of Gymnasium's |",
+            "| --- | --- | --- |",
+        ]
+        lines += [f"| {k} | {v:.3f} | {v / base:.2f}x |" for k, v in r["seconds"].items()]
+        drift = ", ".join(f"{v:.1e} after {k}" for k, v in r["max_state_drift_after_step"].items())
+        lines += [
+            f"\nLargest deviation of the rollout's (qpos, qvel) from stepping the same MjData in turn: {drift}.",
+            "",
+        ]
+    return lines
+
+
 def domains_section() -> list[str]:
     lines = []
     for path in sorted(RESULTS.glob("domains-*.json")):
@@ -270,7 +293,7 @@ def main() -> None:
         "",
     ]
     lines += projectile_section() + meta_weight_section() + throughput_section()
-    lines += behaviour_section() + levers_section() + domains_section()
+    lines += behaviour_section() + levers_section() + physics_section() + domains_section()
     write_text(RESULTS / "RESULTS.md", "\n".join(lines) + "\n")
     print(f"wrote {RESULTS / 'RESULTS.md'}")
 

@@ -21,6 +21,7 @@ import pytest
         "gpu",
         "domains",
         "levers",
+        "physics",
     ],
 )
 def test_benchmark_modules_import(name: str) -> None:
@@ -51,3 +52,19 @@ def test_domains_benchmark_runs_tiny(tmp_path: Path) -> None:
     (pen,) = report["evaluation"]
     assert pen["env_id"] == "AdroitHandPen-v1" and pen["episodes"] == 2
     assert pen["env_steps"] == 2 * 20 and pen["env_seconds"] > 0
+
+
+def test_physics_benchmark_runs_tiny(tmp_path: Path) -> None:
+    from benchmarks import physics
+
+    path = physics.main(["--steps", "3", "--passes", "1", "--out", str(tmp_path / "p.json")])
+    report = json.loads(path.read_text())
+    assert set(report["seconds"]) == {
+        "gymnasium",
+        "mj_step",
+        "rollout, 1 thread",
+        "rollout, 2 threads",
+    }
+    assert all(v > 0 for v in report["seconds"].values())
+    # after one step the batched physics still starts from the same state as sequential stepping
+    assert report["max_state_drift_after_step"]["1"] < 1e-9
