@@ -7,7 +7,8 @@
   UMaze, 10 Adroit episodes, 10 Kitchen episodes of up to 280 steps) with an untrained
   policy (which rarely ends an episode early, so every step is run), split into the time
   the environments alone take (the same number of steps with random actions) and the rest
-  (policy calls and bookkeeping).
+  (policy calls and bookkeeping); and a second evaluation right after, which reuses the
+  first one's environments as a training run's later evaluations do (`vaco.evaluate.EnvPool`).
 
 The environments come from port datasets recorded first (`vaco.data.ports`), so the
 evaluation env is exactly the one a run would build. Needs the robotics and minari extras.
@@ -74,9 +75,14 @@ def eval_speed(task: str, port: str, steps: int, episodes: int | None) -> dict[s
     n = episodes or run.eval_episodes
     state = run.initial_carry().state
     run.evaluate(state, 1)  # compile the policy
+    run.close_envs()
     t0 = time.perf_counter()
-    done = run.evaluate(state, n)
+    done = run.evaluate(state, n)  # makes the environments
     total = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    run.evaluate(state, n)  # reuses them, as a training run's later evaluations do
+    reused = time.perf_counter() - t0
+    run.close_envs()
     assert done is not None and run.eval_env is not None
     env_steps = _env_steps_time(run, n)
     return {
@@ -85,6 +91,7 @@ def eval_speed(task: str, port: str, steps: int, episodes: int | None) -> dict[s
         "episodes": n,
         "env_steps": env_steps["steps"],
         "seconds": total,
+        "seconds_reusing_envs": reused,
         "env_seconds": env_steps["seconds"],
         "env_steps_per_s": env_steps["steps"] / env_steps["seconds"],
         "other_seconds": total - env_steps["seconds"],
@@ -136,7 +143,8 @@ def main(argv: list[str] | None = None) -> Path:
             evals.append(e)
             print(f"{task:<20} {e['episodes']:>3} episodes, {e['env_steps']} steps: "
                   f"{e['seconds']:.2f} s ({e['env_seconds']:.2f} s in the envs, "
-                  f"{e['env_steps_per_s']:.0f} steps/s)", flush=True)  # fmt: skip
+                  f"{e['env_steps_per_s']:.0f} steps/s); reusing the envs "
+                  f"{e['seconds_reusing_envs']:.2f} s", flush=True)  # fmt: skip
     report = {
         "backend": jax.default_backend(),
         "tiny": args.tiny,

@@ -250,13 +250,16 @@ def domains_section() -> list[str]:
             )
         lines += [
             "",
-            "| task | env | episodes | env steps | seconds | in the envs | env steps/s |",
-            "| --- | --- | --- | --- | --- | --- | --- |",
+            "| task | env | episodes | env steps | seconds | in the envs | env steps/s | seconds, envs reused |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for e in r["evaluation"]:
+            reused = e.get("seconds_reusing_envs")
             lines.append(
                 f"| {e['task']} | {e['env_id']} | {e['episodes']} | {e['env_steps']} | {e['seconds']:.2f} | "
-                f"{e['env_seconds']:.2f} | {e['env_steps_per_s']:.0f} |"
+                f"{e['env_seconds']:.2f} | {e['env_steps_per_s']:.0f} | "
+                + ("-" if reused is None else f"{reused:.2f}")
+                + " |"
             )
         lines.append("")
     return lines

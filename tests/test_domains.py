@@ -19,7 +19,7 @@ from vaco.data import load_dataset, read_hdf5
 from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_observation
 from vaco.data.ports import minari_directory, record_port
 from vaco.errors import VacoError
-from vaco.evaluate import make_env
+from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate, make_env
 from vaco.run import Run, RunConfig
 from vaco.train import train
 
@@ -149,6 +149,45 @@ def test_every_algorithm_trains_and_evaluates_in_the_real_env(
         assert 0.0 <= result["success_mean"] <= (4.0 if domain == "kitchen" else 1.0)
         stored = yaml.safe_load((out / "config.yaml").read_text())
         assert stored["domain"]["name"] == domain
+
+
+@pytest.mark.parametrize("domain", [*PORTS, "locomotion"])
+def test_reused_environments_give_the_episodes_of_fresh_ones(
+    ports: dict[str, str], domain: str
+) -> None:
+    if domain == "locomotion":
+        spec = EvalEnv("Hopper-v5", max_episode_steps=STEPS)
+    else:
+        run = Run(RunConfig(algo="bc", dataset=ports[domain], options=dict(TINY)))
+        assert run.eval_env is not None
+        spec = dataclasses.replace(run.eval_env, max_episode_steps=STEPS)
+    obs_dim, act_dim, _, _ = env_sizes(spec)
+    weights = np.random.default_rng(0).standard_normal((obs_dim, act_dim)) / np.sqrt(obs_dim)
+
+    def run_episodes(pool: EnvPool | None) -> tuple[Episodes, np.ndarray]:
+        seen: list[np.ndarray] = []
+
+        def policy(obs: np.ndarray) -> np.ndarray:  # a fixed policy that reacts to the state
+            seen.append(obs.copy())
+            return np.tanh(obs @ weights).astype(np.float32)
+
+        return evaluate(policy, spec, [0, 1], 2, pool=pool), np.stack(seen)
+
+    fresh, fresh_obs = run_episodes(None)
+    pool = EnvPool()
+    first = run_episodes(pool)
+    made = [id(env) for env in pool.take(spec, 4)]
+    again = run_episodes(pool)
+    assert [id(env) for env in pool.take(spec, 4)] == made  # the same four, not new ones
+    pool.close()
+    for got, got_obs in (first, again):
+        np.testing.assert_array_equal(got_obs, fresh_obs)  # every state of every episode
+        np.testing.assert_array_equal(got.returns, fresh.returns)
+        if fresh.success is not None:
+            assert got.success is not None
+            np.testing.assert_array_equal(got.success, fresh.success)
+    assert len(fresh_obs) > 2 and not np.array_equal(fresh_obs[0], fresh_obs[-1])
+    assert not np.array_equal(fresh_obs[0, 0, 0], fresh_obs[0, 1, 1])  # episodes differ
 
 
 def test_d4rl_antmaze_file_bootstraps_through_goal_rows(

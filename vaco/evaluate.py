@@ -14,6 +14,7 @@ gymnasium-robotics, the ``vaco[robotics]`` extra.
 from __future__ import annotations
 
 import importlib.util
+import json
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
@@ -120,6 +121,29 @@ class Episodes(NamedTuple):
         return record
 
 
+class EnvPool:
+    """Environments kept between evaluations, so that a run makes each one once: evaluation
+    resets every environment with its episode's seed, which restores all of its state, so a
+    reused environment gives the same episode as a fresh one (tested). Making them is a
+    large part of an evaluation where environments are slow to build (FrankaKitchen: about
+    0.3 s each)."""
+
+    def __init__(self) -> None:
+        self._envs: dict[str, list[gym.Env[Any, Any]]] = {}
+
+    def take(self, spec: EvalEnv, n: int) -> list[gym.Env[Any, Any]]:
+        """``n`` environments of ``spec``, made on first use."""
+        made = self._envs.setdefault(json.dumps(spec.to_dict(), sort_keys=True, default=str), [])
+        made.extend(spec.make() for _ in range(n - len(made)))
+        return made[:n]
+
+    def close(self) -> None:
+        for made in self._envs.values():
+            for env in made:
+                env.close()
+        self._envs.clear()
+
+
 def _episode_success(metric: SuccessMetric, info: dict[str, Any], so_far: float) -> float:
     if metric == "success":
         return max(so_far, float(bool(info.get("success", False))))
@@ -141,18 +165,23 @@ def evaluate(
     episodes: int,
     max_steps: int | None = None,
     env_kwargs: dict[str, Any] | None = None,
+    pool: EnvPool | None = None,
 ) -> Episodes:
     """``episodes`` episodes per training seed: returns and success, shape
     (len(seeds), episodes).
 
     ``policy`` maps observations of shape (len(seeds), episodes, obs_dim) to environment
-    actions of shape (len(seeds), episodes, act_dim).
+    actions of shape (len(seeds), episodes, act_dim). With a ``pool`` the environments are
+    taken from it and left open for the next evaluation; without one they are made here
+    and closed.
     """
     spec = EvalEnv(env) if isinstance(env, str) else env
     if env_kwargs:
         spec = replace(spec, kwargs={**spec.kwargs, **env_kwargs})
     n_seeds = len(seeds)
-    envs = [[spec.make() for _ in range(episodes)] for _ in seeds]
+    own = pool is None
+    made = (EnvPool() if pool is None else pool).take(spec, n_seeds * episodes)
+    envs = [made[i * episodes : (i + 1) * episodes] for i in range(n_seeds)]
     obs_list = []
     for i, seed in enumerate(seeds):
         for k in range(episodes):
@@ -181,7 +210,7 @@ def evaluate(
                 obs_batch[i, k] = spec.observe(obs)
                 if terminated or truncated:
                     alive[i, k] = False
-    for row in envs:
-        for made in row:
-            made.close()
+    if own:
+        for made_env in made:
+            made_env.close()
     return Episodes(returns, None if spec.success == "none" else success)

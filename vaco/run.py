@@ -38,7 +38,7 @@ from vaco.data import (
 )
 from vaco.data.domains import Domain, domain_of
 from vaco.errors import VacoError
-from vaco.evaluate import Episodes, EvalEnv, env_sizes, evaluate
+from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate
 from vaco.io import write_json, write_text
 
 
@@ -289,6 +289,8 @@ class Run:
         self.ref, self.ref_source = _reference(config, info, self.domain)
         self.seeds = list(config.seeds)
         self._act = jax.jit(jax.vmap(self.algo.act))
+        self.envs = EnvPool()
+        """The evaluation environments, made once and reused (`close_envs` closes them)."""
         self.tuning: dict[str, Any] = {}
         """Settings chosen by measurement when the run started (`vaco.tuning`)."""
 
@@ -324,7 +326,11 @@ class Run:
             unit = self._act(state, jnp.asarray(self.prep.normalize_obs(obs)))
             return self.prep.env_actions(np.asarray(unit))
 
-        return evaluate(policy, self.eval_env, seeds or self.seeds, episodes)
+        return evaluate(policy, self.eval_env, seeds or self.seeds, episodes, pool=self.envs)
+
+    def close_envs(self) -> None:
+        """Close the environments this run's evaluations keep open."""
+        self.envs.close()
 
     def scores(self, returns: np.ndarray) -> np.ndarray | None:
         return None if self.ref is None else normalized_score(returns, self.ref)
@@ -457,7 +463,10 @@ def evaluate_run(
         seeds = [seed]
     if episodes is not None and episodes < 1:
         raise VacoError(f"episodes must be at least 1 (got {episodes})")
-    evaluated = run.evaluate(state, episodes or run.eval_episodes, seeds)
+    try:
+        evaluated = run.evaluate(state, episodes or run.eval_episodes, seeds)
+    finally:
+        run.close_envs()
     if evaluated is None:
         raise VacoError("no evaluation environment; pass --env when training")
     return {

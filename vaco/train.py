@@ -238,6 +238,7 @@ class Loop:
                         self.bar.update(n)
         finally:
             self.logger.close()
+            self.run.close_envs()
             if self.bar is not None:
                 self.bar.close()
         return self.carry.state, self.progress
