@@ -48,6 +48,7 @@ CASES = [
     ("bc-awr (policy phase)", "bc-awr", {}, 1),
     ("vaco bi-level, closed-form", "vaco", {"hypergradient": "closed-form"}, 1),
     ("vaco bi-level, autodiff", "vaco", {"hypergradient": "autodiff"}, 1),
+    ("vaco-alg2 (value + bi-level), closed-form", "vaco-alg2", {"hypergradient": "closed-form"}, 0),
     ("vaco-alg2 (value + bi-level), autodiff", "vaco-alg2", {"hypergradient": "autodiff"}, 0),
 ]
 
@@ -344,7 +345,7 @@ def eval_time(episodes: int = 10) -> dict:
 TARGETS = {
     # update case: (multiple of the PyTorch IQL step the issue asks for)
     "vaco bi-level, fastest form": 1.9,
-    "vaco-alg2 (value + bi-level), autodiff": 1.3,
+    "vaco-alg2, fastest form": 1.3,
     "iql": 1.4 * 122 / 114,  # the issue's 1.4x JAX-CORL, in units of its CORL figure
 }
 
@@ -371,11 +372,12 @@ def peer_ratios(rows: list[dict], ref: dict | None, ceilings: dict[str, float]) 
     if ref is None:
         return {"reference": None}
     one = {r["case"]: r for r in rows if r["seeds"] == 1}
-    bilevel = max(
-        (r for k, r in one.items() if k.startswith("vaco bi-level")),
-        key=lambda r: r["updates_per_s_per_seed"],
-    )
-    ours = {**one, "vaco bi-level, fastest form": bilevel}
+    ours = dict(one)
+    for prefix in ("vaco bi-level", "vaco-alg2"):
+        ours[f"{prefix}, fastest form"] = max(
+            (r for k, r in one.items() if k.startswith(prefix)),
+            key=lambda r: r["updates_per_s_per_seed"],
+        )
     ratios = {}
     for case, target in TARGETS.items():
         row = ours[case]
@@ -483,7 +485,7 @@ def main() -> None:
             flush=True,
         )
     shares = {}
-    for label in ("iql", "vaco bi-level, closed-form", "vaco-alg2 (value + bi-level), autodiff"):
+    for label in ("iql", "vaco bi-level, closed-form", "vaco-alg2 (value + bi-level), closed-form"):
         if (label, 1) in cases:
             shares[label] = op_time_shares(cases[(label, 1)])
             got = shares[label]
