@@ -149,13 +149,18 @@ def matmul_ceiling(reps: int, dtype: Any = jnp.float32) -> float:
         return jax.lax.fori_loop(0, steps, lambda _, y: jnp.tanh(y @ a), x)
 
     x = jax.random.normal(jax.random.PRNGKey(1), (n, n)).astype(dtype)
-    jax.block_until_ready(chain(x))
+    return 2 * n**3 * steps / median_seconds(lambda: jax.block_until_ready(chain(x)), reps) / 1e9
+
+
+def median_seconds(call: Any, reps: int) -> float:
+    """Median seconds of ``reps`` calls of ``call``, after one untimed warm-up call."""
+    call()
     times = []
     for _ in range(reps):
         t0 = time.perf_counter()
-        jax.block_until_ready(chain(x))
+        call()
         times.append(time.perf_counter() - t0)
-    return 2 * n**3 * steps / float(np.median(times)) / 1e9
+    return float(np.median(times))
 
 
 def numpy_matmul_ceiling(reps: int, n: int = 2048) -> float:
@@ -164,13 +169,7 @@ def numpy_matmul_ceiling(reps: int, n: int = 2048) -> float:
     rng = np.random.default_rng(0)
     a = rng.standard_normal((n, n), dtype=np.float32)
     b = rng.standard_normal((n, n), dtype=np.float32)
-    a @ b  # warm-up
-    times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        a @ b
-        times.append(time.perf_counter() - t0)
-    return 2 * n**3 / float(np.median(times)) / 1e9
+    return 2 * n**3 / median_seconds(lambda: a @ b, reps) / 1e9
 
 
 def shape_ceilings(reps: int, n: int = BATCH, width: int = 256) -> tuple[float, float]:
@@ -182,13 +181,12 @@ def shape_ceilings(reps: int, n: int = BATCH, width: int = 256) -> tuple[float, 
     a = rng.standard_normal((n, width), dtype=np.float32)
     w = (rng.standard_normal((width, width)) / np.sqrt(width)).astype(np.float32)
     inner = 200
-    blas = []
-    a @ w  # warm-up
-    for _ in range(reps):
-        t0 = time.perf_counter()
+
+    def products() -> None:
         for _ in range(inner):
             a @ w
-        blas.append(time.perf_counter() - t0)
+
+    blas = median_seconds(products, reps)
     ws = [jnp.asarray(np.roll(w, k, axis=0)) for k in range(4)]
 
     @jax.jit
@@ -201,14 +199,9 @@ def shape_ceilings(reps: int, n: int = BATCH, width: int = 256) -> tuple[float, 
         return jax.lax.scan(body, x, None, length=inner // 4)[0]
 
     x = jnp.asarray(a)
-    jax.block_until_ready(chain(x))
-    xla = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        jax.block_until_ready(chain(x))
-        xla.append(time.perf_counter() - t0)
+    xla = median_seconds(lambda: jax.block_until_ready(chain(x)), reps)
     flops = 2 * n * width * width * inner
-    return flops / float(np.median(blas)) / 1e9, flops / float(np.median(xla)) / 1e9
+    return flops / blas / 1e9, flops / xla / 1e9
 
 
 def op_time_shares(case: Case, chunks: int = 3) -> dict | None:
