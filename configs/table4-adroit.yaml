@@ -1,5 +1,5 @@
 # Table 4's Adroit grid on Minari's D4RL ports: 10 evaluation episodes over 3 seeds (the
-# paper's protocol), 1M updates per phase, IQL's Adroit beta 0.5 (vaco/data/domains.py).
+# paper's protocol), 1M updates per phase, IQL's Adroit beta 0.5 and policy dropout 0.1 (vaco/data/domains.py).
 # Needs the internet once (Minari downloads the datasets) and `pip install 'vaco[robotics,minari]'`.
 name: table4-adroit
 datasets:

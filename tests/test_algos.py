@@ -204,6 +204,34 @@ def test_every_update_is_pure_and_finite(name: str) -> None:
     assert action.shape == (8, 2) and float(jnp.max(jnp.abs(action))) <= 1.0
 
 
+def test_iql_policy_dropout_trains_with_masks_and_acts_without() -> None:
+    obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
+    batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
+    tiny = {"hidden": "16", "batch_size": "8"}
+    plain = make_algorithm("iql", 3, 2, tiny)
+    dropped = make_algorithm("iql", 3, 2, {**tiny, "policy_dropout": "0.5"})
+    state = plain.init(jax.random.PRNGKey(0))
+    # the same parameters either way: dropout has none
+    assert jax.tree_util.tree_structure(state) == jax.tree_util.tree_structure(
+        dropped.init(jax.random.PRNGKey(0))
+    )
+    base, _ = plain.update(state, batch, jax.random.PRNGKey(2))
+    masked, _ = dropped.update(state, batch, jax.random.PRNGKey(2))
+    other, _ = dropped.update(state, batch, jax.random.PRNGKey(3))
+    again, _ = dropped.update(state, batch, jax.random.PRNGKey(2))
+    assert _leaves_changed(base.policy.params, masked.policy.params)  # the masks act
+    assert _leaves_changed(masked.policy.params, other.policy.params)  # drawn from the key
+    assert not _leaves_changed(masked.policy.params, again.policy.params)
+    assert not _leaves_changed(base.critic, masked.critic)  # only the policy has dropout
+    # acting never drops: deterministic, and equal to the same network without dropout
+    np.testing.assert_array_equal(dropped.act(masked, obs), dropped.act(masked, obs))
+    np.testing.assert_array_equal(dropped.act(masked, obs), plain.act(masked, obs))
+    with pytest.raises(VacoError, match="policy_dropout must be in"):
+        make_algorithm("iql", 3, 2, {"policy_dropout": "1.0"})
+    with pytest.raises(VacoError, match="needs a key"):
+        dropped.policy.weighted_step(state.policy, batch, jnp.ones(8))
+
+
 def _leaves_changed(before: object, after: object) -> bool:
     diff = jax.tree_util.tree_map(lambda a, b: not bool(jnp.array_equal(a, b)), before, after)
     return any(jax.tree_util.tree_leaves(diff))

@@ -20,7 +20,7 @@ from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_obs
 from vaco.data.ports import minari_directory, record_port
 from vaco.errors import VacoError
 from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate, make_env
-from vaco.run import Run, RunConfig
+from vaco.run import Run, RunConfig, RunDir, stored_run
 from vaco.train import train
 
 PORTS = {
@@ -118,6 +118,12 @@ def test_per_domain_conventions_resolve_into_the_run(ports: dict[str, str]) -> N
     assert kitchen.prep.reward_mode == "none"
     pen = Run(RunConfig(algo="td3bc", dataset=ports["adroit"], options=dict(TINY)))
     assert pen.eval_episodes == 10 and pen.domain.paper_seeds == 3
+    # IQL's policy dropout on Adroit and Kitchen; algorithms without the field ignore it
+    for domain in ("adroit", "kitchen"):
+        iql = Run(RunConfig(algo="iql", dataset=ports[domain], options=dict(TINY)))
+        assert iql.config.policy_dropout == 0.1  # type: ignore[attr-defined]
+    assert "policy_dropout" not in kitchen.domain_options
+    assert ant.config.policy_dropout == 0.0  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("domain", list(PORTS))
@@ -149,6 +155,24 @@ def test_every_algorithm_trains_and_evaluates_in_the_real_env(
         assert 0.0 <= result["success_mean"] <= (4.0 if domain == "kitchen" else 1.0)
         stored = yaml.safe_load((out / "config.yaml").read_text())
         assert stored["domain"]["name"] == domain
+
+
+def test_a_stored_run_keeps_the_domain_defaults_it_started_with(
+    ports: dict[str, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = RunDir(tmp_path / "run")
+    out.root.mkdir()
+    Run(RunConfig(algo="iql", dataset=ports["kitchen"], options=dict(TINY))).write_files(out)
+    # the domain table changes after the run started (a new vaco version, say)
+    changed = {"beta": 2.0, "policy_dropout": 0.3}
+    monkeypatch.setitem(
+        DOMAINS, "kitchen", dataclasses.replace(DOMAINS["kitchen"], algo_defaults=changed)
+    )
+    resumed = stored_run(out)
+    assert resumed.config.policy_dropout == 0.1  # type: ignore[attr-defined]
+    assert resumed.config.beta == 0.5  # type: ignore[attr-defined]
+    fresh = Run(RunConfig(algo="iql", dataset=ports["kitchen"], options=dict(TINY)))
+    assert fresh.config.policy_dropout == 0.3  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("domain", [*PORTS, "locomotion"])

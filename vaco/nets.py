@@ -15,25 +15,34 @@ import jax.numpy as jnp
 
 
 class MLP(nn.Module):
+    """ReLU hidden layers, then a linear output; with ``dropout`` > 0, dropout after every
+    hidden layer unless ``deterministic`` (it has no parameters, so the parameter tree is
+    the same either way)."""
+
     hidden: Sequence[int]
     out: int
+    dropout: float = 0.0
 
     @nn.compact
-    def __call__(self, x: jax.Array) -> jax.Array:
+    def __call__(self, x: jax.Array, deterministic: bool = True) -> jax.Array:
         for width in self.hidden:
             x = nn.relu(nn.Dense(width)(x))
+            if self.dropout > 0.0:
+                x = nn.Dropout(self.dropout, deterministic=deterministic)(x)
         return nn.Dense(self.out)(x)
 
 
 class Policy(nn.Module):
-    """Deterministic policy, tanh-squashed into the [-1, 1] action box."""
+    """Deterministic policy, tanh-squashed into the [-1, 1] action box. ``dropout`` acts in
+    training only (``deterministic=False``, with a ``dropout`` rng); actions never use it."""
 
     hidden: Sequence[int]
     act_dim: int
+    dropout: float = 0.0
 
     @nn.compact
-    def __call__(self, obs: jax.Array) -> jax.Array:
-        return jnp.tanh(MLP(self.hidden, self.act_dim)(obs))
+    def __call__(self, obs: jax.Array, deterministic: bool = True) -> jax.Array:
+        return jnp.tanh(MLP(self.hidden, self.act_dim, self.dropout)(obs, deterministic))
 
 
 class TwinQ(nn.Module):

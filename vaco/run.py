@@ -243,9 +243,16 @@ def _reference(config: RunConfig, info: DatasetInfo, domain: Domain) -> tuple[An
 
 
 class Run:
-    """A `RunConfig` resolved. ``prep`` restores stored preprocessing instead of fitting it."""
+    """A `RunConfig` resolved. ``prep`` restores stored preprocessing instead of fitting it;
+    ``domain_options`` restores the domain defaults a stored run applied, so that a run
+    resumes with the settings it started with even if the domain table changed since."""
 
-    def __init__(self, config: RunConfig, prep: Preprocessing | None = None) -> None:
+    def __init__(
+        self,
+        config: RunConfig,
+        prep: Preprocessing | None = None,
+        domain_options: dict[str, Any] | None = None,
+    ) -> None:
         self.run = config
         self.dataset = load_dataset(config.dataset, env=config.env)
         info = self.dataset.info
@@ -265,10 +272,9 @@ class Run:
             if (config.algo in ALGORITHMS)
             else set()
         )
+        defaults = self.domain.algo_defaults if domain_options is None else domain_options
         self.domain_options = {
-            k: v
-            for k, v in self.domain.algo_defaults.items()
-            if k in fields and k not in config.options
+            k: v for k, v in defaults.items() if k in fields and k not in config.options
         }
         self.config: CommonConfig = make_config(
             config.algo, {**self.domain_options, **config.options}
@@ -384,6 +390,19 @@ def stored_config(out: RunDir) -> RunConfig:
         raise VacoError(f"{out.config}: unreadable run config; it was not written by vaco") from exc
 
 
+def stored_domain_options(out: RunDir) -> dict[str, Any] | None:
+    """The domain defaults a stored run applied (None for runs from before they were kept)."""
+    stored = yaml.safe_load(out.config.read_text(encoding="utf-8"))
+    domain = stored.get("domain") if isinstance(stored, dict) else None
+    applied = domain.get("algorithm_defaults_applied") if isinstance(domain, dict) else None
+    return dict(applied) if isinstance(applied, dict) else None
+
+
+def stored_run(out: RunDir) -> Run:
+    """The stored run of ``out``, resolved as it was when it started."""
+    return Run(stored_config(out), stored_preprocessing(out), stored_domain_options(out))
+
+
 def stored_preprocessing(out: RunDir) -> Preprocessing:
     try:
         data = json.loads(out.dataset.read_text(encoding="utf-8"))
@@ -404,7 +423,7 @@ class StoredRun(NamedTuple):
 def load_run(out: str | Path) -> StoredRun:
     """A stored run, with the preprocessing it trained with and its last checkpoint."""
     run_dir = RunDir(Path(out))
-    run = Run(stored_config(run_dir), stored_preprocessing(run_dir))
+    run = stored_run(run_dir)
     carry, progress = load_checkpoint(run_dir.checkpoint, run.initial_carry())
     return StoredRun(run, carry, Progress.from_dict(progress), run_dir)
 

@@ -40,7 +40,7 @@ from vaco.run import (
     RunConfig,
     RunDir,
     stored_config,
-    stored_preprocessing,
+    stored_run,
     summarize,
 )
 from vaco.tuning import tune
@@ -291,7 +291,7 @@ def _open_run(config: RunConfig | None, out: RunDir, resume: bool) -> Run:
                 f"{out.checkpoint}: no checkpoint yet (the run was stopped before its first); "
                 f"delete {out.root} and start it again"
             )
-        return Run(stored, stored_preprocessing(out))
+        return stored_run(out)
     if config is None:
         raise VacoError("train needs a RunConfig unless it resumes")
     if out.checkpoint.exists() or out.result.exists():

@@ -23,6 +23,7 @@ from vaco.algos.base import (
     make_optimizer,
 )
 from vaco.data.sampling import Batch
+from vaco.errors import VacoError
 from vaco.nets import Policy, hidden_sizes
 
 
@@ -42,10 +43,16 @@ def weighted_bc_loss(pred: jax.Array, actions: jax.Array, weights: jax.Array) ->
 
 
 class PolicyPart:
-    """A deterministic tanh policy with its optimiser, on the policy's `Net`."""
+    """A deterministic tanh policy with its optimiser, on the policy's `Net`; ``dropout``
+    applies to its training steps only."""
 
-    def __init__(self, cfg: CommonConfig, act_dim: int, lr: float | None = None) -> None:
-        self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim)
+    def __init__(
+        self, cfg: CommonConfig, act_dim: int, lr: float | None = None, dropout: float = 0.0
+    ) -> None:
+        if not 0.0 <= dropout < 1.0:
+            raise VacoError(f"policy_dropout must be in [0, 1) (got {dropout})")
+        self.dropout = dropout
+        self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim, dropout)
         self.opt = make_optimizer(cfg.lr if lr is None else lr, cfg.adam_eps, cfg.weight_decay)
 
     def init(self, key: jax.Array, obs_dim: int) -> Net:
@@ -55,11 +62,21 @@ class PolicyPart:
         """One Adam step from an already computed policy gradient."""
         return apply_grads(self.opt, policy, grads)
 
-    def weighted_step(self, policy: Net, batch: Batch, weights: jax.Array) -> tuple[Net, Metrics]:
-        """One Adam step on Eq. 5 with fixed weights (Eq. 7)."""
+    def weighted_step(
+        self, policy: Net, batch: Batch, weights: jax.Array, key: jax.Array | None = None
+    ) -> tuple[Net, Metrics]:
+        """One Adam step on Eq. 5 with fixed weights (Eq. 7); ``key`` draws the dropout
+        masks when the policy has dropout."""
+        if self.dropout > 0.0 and key is None:
+            raise VacoError("a policy with dropout needs a key for its training step")
 
         def loss(params: object) -> jax.Array:
-            pred = self.net.apply(params, batch.observations)
+            if self.dropout > 0.0:
+                pred = self.net.apply(
+                    params, batch.observations, deterministic=False, rngs={"dropout": key}
+                )
+            else:
+                pred = self.net.apply(params, batch.observations)
             return weighted_bc_loss(pred, batch.actions, weights)
 
         value, grads = jax.value_and_grad(loss)(policy.params)

@@ -36,6 +36,11 @@ class IQLConfig(ValueConfig):
 
     beta: float = doc("inverse temperature of the advantage weights", 3.0)
     max_weight: float = doc("clip of the advantage weights", 100.0)
+    policy_dropout: float = doc(
+        "dropout after each hidden layer of the policy, in training only (IQL's 0.1 on "
+        "Kitchen and Adroit, the domains' default); 0 turns it off",
+        0.0,
+    )
 
 
 def make_value(cfg: ValueConfig) -> IQLValue:
@@ -62,10 +67,12 @@ class ValueAndPolicy:
     Its states have a ``critic`` (`ValueState`) and a ``policy`` (`Net`).
     """
 
-    def __init__(self, config: ValueConfig, obs_dim: int, act_dim: int) -> None:
+    def __init__(
+        self, config: ValueConfig, obs_dim: int, act_dim: int, policy_dropout: float = 0.0
+    ) -> None:
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.value = make_value(config)
-        self.policy = PolicyPart(config, act_dim)
+        self.policy = PolicyPart(config, act_dim, dropout=policy_dropout)
 
     def init_iql_state(self, key: jax.Array) -> IQLState:
         kv, kp = jax.random.split(key)
@@ -91,17 +98,16 @@ class IQL(ValueAndPolicy):
     name = "iql"
 
     def __init__(self, config: IQLConfig, obs_dim: int, act_dim: int) -> None:
-        super().__init__(config, obs_dim, act_dim)
+        super().__init__(config, obs_dim, act_dim, config.policy_dropout)
         self.config = config
 
     def init(self, key: jax.Array) -> IQLState:
         return self.init_iql_state(key)
 
     def update(self, state: IQLState, batch: Batch, key: jax.Array) -> tuple[IQLState, Metrics]:
-        del key
         critic, value_metrics, advantage = self.value.update_with_advantage(state.critic, batch)
         weights = awr_weights(advantage, self.config.beta, self.config.max_weight)
-        policy, policy_metrics = self.policy.weighted_step(state.policy, batch, weights)
+        policy, policy_metrics = self.policy.weighted_step(state.policy, batch, weights, key)
         metrics = {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
         return IQLState(critic, policy), metrics
 

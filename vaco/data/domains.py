@@ -36,8 +36,8 @@ scores are D4RL's table, not the Minari metadata's. Adroit evaluates as recorded
 
 **Algorithm settings** (`algo_defaults`): IQL's per-domain choices (Kostrikov et al., 2021,
 Appendix B): expectile 0.9 and inverse temperature 10 for AntMaze; inverse temperature 0.5
-for Kitchen and Adroit (IQL's policy dropout there is not implemented). They apply to every
-algorithm whose config has the field, unless the run sets it.
+and policy dropout 0.1 for Kitchen and Adroit. They apply to every algorithm whose config
+has the field (dropout: IQL's only), unless the run sets it.
 
 **Protocol**: 100 evaluation episodes for AntMaze (the paper's Table 2, 5 seeds); 10 for
 Adroit and Kitchen (Tables 4 and 5, 3 seeds); 10 elsewhere.
@@ -100,7 +100,7 @@ DOMAINS: dict[str, Domain] = {
     ),
     "adroit": Domain(
         "adroit",
-        algo_defaults={"beta": 0.5},
+        algo_defaults={"beta": 0.5, "policy_dropout": 0.1},
         eval_episodes=10,
         paper_seeds=3,
         success="success",
@@ -110,7 +110,7 @@ DOMAINS: dict[str, Domain] = {
         obs_keys=("observation",),
         eval_env_kwargs={"remove_task_when_completed": True, "terminate_on_tasks_completed": True},
         eval_max_steps=280,
-        algo_defaults={"beta": 0.5},
+        algo_defaults={"beta": 0.5, "policy_dropout": 0.1},
         eval_episodes=10,
         paper_seeds=3,
         success="tasks",
