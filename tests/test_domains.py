@@ -15,11 +15,12 @@ import pytest
 import yaml
 from conftest import TINY
 
-from vaco.data import load_dataset, read_hdf5
+from vaco.data import Preprocessing, load_dataset, read_hdf5
 from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_observation
 from vaco.data.ports import minari_directory, record_port
 from vaco.errors import VacoError
 from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate, make_env
+from vaco.parallel import worker_spec
 from vaco.run import Run, RunConfig, RunDir, stored_run
 from vaco.train import train
 
@@ -162,7 +163,9 @@ def test_a_stored_run_keeps_the_domain_defaults_it_started_with(
 ) -> None:
     out = RunDir(tmp_path / "run")
     out.root.mkdir()
-    Run(RunConfig(algo="iql", dataset=ports["kitchen"], options=dict(TINY))).write_files(out)
+    started = Run(RunConfig(algo="iql", dataset=ports["kitchen"], options=dict(TINY)))
+    started.write_files(out)
+    spec = worker_spec(started, out, [0])  # what a worker process is started from
     # the domain table changes after the run started (a new vaco version, say)
     changed = {"beta": 2.0, "policy_dropout": 0.3}
     monkeypatch.setitem(
@@ -171,6 +174,12 @@ def test_a_stored_run_keeps_the_domain_defaults_it_started_with(
     resumed = stored_run(out)
     assert resumed.config.policy_dropout == 0.1  # type: ignore[attr-defined]
     assert resumed.config.beta == 0.5  # type: ignore[attr-defined]
+    worker = Run(
+        RunConfig.from_dict(spec["run"]),
+        Preprocessing.from_dict(spec["preprocessing"]),
+        spec["domain_options"],
+    )
+    assert worker.config.policy_dropout == 0.1  # type: ignore[attr-defined]
     fresh = Run(RunConfig(algo="iql", dataset=ports["kitchen"], options=dict(TINY)))
     assert fresh.config.policy_dropout == 0.3  # type: ignore[attr-defined]
 

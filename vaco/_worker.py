@@ -44,7 +44,11 @@ def main(argv: list[str]) -> int:
         return 0
     try:
         spec = yaml.safe_load(out.worker_spec.read_text(encoding="utf-8"))
-        run = Run(RunConfig.from_dict(spec["run"]), Preprocessing.from_dict(spec["preprocessing"]))
+        run = Run(
+            RunConfig.from_dict(spec["run"]),
+            Preprocessing.from_dict(spec["preprocessing"]),
+            spec.get("domain_options"),
+        )
         run.tuning = spec.get("tuning") or {}
         train_loop(run, out, resume=out.checkpoint.exists(), progress_bar=False)
         write_text(out.done, "done\n")

@@ -89,7 +89,12 @@ def worker_spec(run: Run, out: RunDir, seeds: list[int]) -> dict[str, Any]:
         "parallel": "vmap",
         "tensorboard_dir": run.run.tensorboard_dir or str(out.tensorboard.resolve()),
     }
-    return {"run": config, "preprocessing": run.prep.to_dict(), "tuning": run.tuning}
+    return {
+        "run": config,
+        "preprocessing": run.prep.to_dict(),
+        "domain_options": run.domain_options,
+        "tuning": run.tuning,
+    }
 
 
 def _stored_workers(out: RunDir) -> list[Worker]:
