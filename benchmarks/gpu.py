@@ -37,8 +37,10 @@ from vaco.train import make_chunk
 UPDATES = [c for c in CASES if c[0] != "iql-value-phase"] + [("cql", "cql", {}, 0)]
 
 
-TINY_CASES = ("bc", "iql", "vaco bi-level, autodiff")
-"""The updates ``--tiny`` times (the test suite's CPU run); the GPU run times them all."""
+TINY_CASES = ("bc",)
+"""The updates ``--tiny`` times (the test suite's CPU run; its VACO run compiles both of
+VACO's phases, so one more case is enough to check the update table); the GPU run times
+them all."""
 
 
 def vaco_run_time(updates: int, chunk: int, n_seeds: int) -> dict[str, Any]:
