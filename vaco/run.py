@@ -380,27 +380,33 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def stored_config(out: RunDir) -> RunConfig:
+def _read_config(out: RunDir) -> tuple[RunConfig, dict[str, Any]]:
+    """The stored run config of ``out`` and the whole config.yaml it came from."""
     if not out.config.exists():
         raise VacoError(f"{out.root}: not a vaco run directory (config.yaml missing)")
     try:
         stored = yaml.safe_load(out.config.read_text(encoding="utf-8"))
-        return RunConfig.from_dict(stored["run"])
+        return RunConfig.from_dict(stored["run"]), stored
     except (yaml.YAMLError, KeyError, TypeError) as exc:
         raise VacoError(f"{out.config}: unreadable run config; it was not written by vaco") from exc
 
 
-def stored_domain_options(out: RunDir) -> dict[str, Any] | None:
+def stored_config(out: RunDir) -> RunConfig:
+    return _read_config(out)[0]
+
+
+def _applied_domain_defaults(stored: dict[str, Any]) -> dict[str, Any] | None:
     """The domain defaults a stored run applied (None for runs from before they were kept)."""
-    stored = yaml.safe_load(out.config.read_text(encoding="utf-8"))
-    domain = stored.get("domain") if isinstance(stored, dict) else None
+    domain = stored.get("domain")
     applied = domain.get("algorithm_defaults_applied") if isinstance(domain, dict) else None
     return dict(applied) if isinstance(applied, dict) else None
 
 
 def stored_run(out: RunDir) -> Run:
-    """The stored run of ``out``, resolved as it was when it started."""
-    return Run(stored_config(out), stored_preprocessing(out), stored_domain_options(out))
+    """The stored run of ``out``, resolved as it was when it started: its config, its
+    preprocessing and the domain defaults it applied, from one read of config.yaml."""
+    config, stored = _read_config(out)
+    return Run(config, stored_preprocessing(out), _applied_domain_defaults(stored))
 
 
 def stored_preprocessing(out: RunDir) -> Preprocessing:
