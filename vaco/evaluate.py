@@ -180,7 +180,8 @@ def evaluate(
         spec = replace(spec, kwargs={**spec.kwargs, **env_kwargs})
     n_seeds = len(seeds)
     own = pool is None
-    made = (EnvPool() if pool is None else pool).take(spec, n_seeds * episodes)
+    pool = EnvPool() if pool is None else pool
+    made = pool.take(spec, n_seeds * episodes)
     envs = [made[i * episodes : (i + 1) * episodes] for i in range(n_seeds)]
     obs_list = []
     for i, seed in enumerate(seeds):
@@ -211,6 +212,5 @@ def evaluate(
                 if terminated or truncated:
                     alive[i, k] = False
     if own:
-        for made_env in made:
-            made_env.close()
+        pool.close()
     return Episodes(returns, None if spec.success == "none" else success)

@@ -70,13 +70,11 @@ class PolicyPart:
         if self.dropout > 0.0 and key is None:
             raise VacoError("a policy with dropout needs a key for its training step")
 
+        train = self.dropout > 0.0
+        rngs = {"dropout": key} if train else {}
+
         def loss(params: object) -> jax.Array:
-            if self.dropout > 0.0:
-                pred = self.net.apply(
-                    params, batch.observations, deterministic=False, rngs={"dropout": key}
-                )
-            else:
-                pred = self.net.apply(params, batch.observations)
+            pred = self.net.apply(params, batch.observations, deterministic=not train, rngs=rngs)
             return weighted_bc_loss(pred, batch.actions, weights)
 
         value, grads = jax.value_and_grad(loss)(policy.params)
