@@ -498,8 +498,10 @@ def main() -> None:
                 flush=True,
             )
     evals = [eval_time() for _ in range(reps)]
+    timed = ("seconds", "env_seconds", "policy_and_rest_seconds")
     ev = {
-        **{k: float(np.median([e[k] for e in evals])) for k in evals[0]},
+        **evals[0],
+        **{k: float(np.median([e[k] for e in evals])) for k in timed},
         "samples_seconds": [e["seconds"] for e in evals],
     }
     print(
