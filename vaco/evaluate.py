@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.data.domains import SuccessMetric, flatten_observation
@@ -158,6 +159,14 @@ def reset_options(env_id: str, episode: int, episodes: int) -> dict[str, Any] | 
     return None
 
 
+def one_blas_thread() -> threadpool_limits:
+    """A context in which NumPy's BLAS runs on one thread. Rollouts call their policy on a
+    few rows per step, where extra BLAS threads only wait on each other; with every core
+    busy (a sweep beside a recording) that wait made a zoo snapshot's 16-row forward pass
+    take 24 ms instead of 0.19 ms on the 2-core CPU."""
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def evaluate(
     policy: Callable[[np.ndarray], np.ndarray],
     env: str | EvalEnv,
@@ -175,6 +184,19 @@ def evaluate(
     taken from it and left open for the next evaluation; without one they are made here
     and closed.
     """
+    with one_blas_thread():
+        return _evaluate(policy, env, seeds, episodes, max_steps, env_kwargs, pool)
+
+
+def _evaluate(
+    policy: Callable[[np.ndarray], np.ndarray],
+    env: str | EvalEnv,
+    seeds: list[int],
+    episodes: int,
+    max_steps: int | None,
+    env_kwargs: dict[str, Any] | None,
+    pool: EnvPool | None,
+) -> Episodes:
     spec = EvalEnv(env) if isinstance(env, str) else env
     if env_kwargs:
         spec = replace(spec, kwargs={**spec.kwargs, **env_kwargs})

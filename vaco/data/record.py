@@ -24,7 +24,7 @@ import numpy as np
 import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
 from vaco.errors import VacoError
-from vaco.evaluate import env_sizes, make_env
+from vaco.evaluate import env_sizes, make_env, one_blas_thread
 from vaco.seeding import Stream, generator, reset_seed
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -43,6 +43,13 @@ def collect(
     """``size`` transitions of ``policy`` in ``env_id``, as D4RL-layout arrays."""
     if size <= 0:
         raise VacoError(f"dataset size must be positive, got {size}")
+    with one_blas_thread():
+        return _collect(policy, env_id, size, seed, n_envs)
+
+
+def _collect(
+    policy: Policy, env_id: str, size: int, seed: int, n_envs: int
+) -> dict[str, np.ndarray]:
     n_envs = max(1, min(n_envs, size))
     envs = [make_env(env_id) for _ in range(n_envs)]
     per_env: list[dict[str, list[Any]]] = [{k: [] for k in TRANSITION_KEYS} for _ in envs]
