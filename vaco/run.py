@@ -80,6 +80,9 @@ class RunConfig:
     """Evaluate every this many global steps in policy phases; 0: only at each phase's end."""
     eval_episodes: int | None = None
     """Evaluation episodes per seed; default: the domain's (100 for AntMaze, else 10)."""
+    final_eval_episodes: int | None = None
+    """Episodes per seed of each policy phase's last evaluation, the one a run is scored by
+    (default: eval_episodes); more episodes there make the final score less noisy."""
     env: str | None = None
     """Evaluation environment; default: the dataset's metadata."""
     ref_min: float | None = None
@@ -97,7 +100,12 @@ class RunConfig:
     per core) or auto (processes on a multi-core CPU with several seeds, else vmap)."""
 
     def __post_init__(self) -> None:
-        positive = {"steps": self.steps, "chunk": self.chunk, "eval_episodes": self.eval_episodes}
+        positive = {
+            "steps": self.steps,
+            "chunk": self.chunk,
+            "eval_episodes": self.eval_episodes,
+            "final_eval_episodes": self.final_eval_episodes,
+        }
         for name, value in positive.items():
             if value is not None and value < 1:
                 raise VacoError(f"{name} must be at least 1 (got {value})")
@@ -262,6 +270,7 @@ class Run:
         self.eval_env = eval_env_for(config, info, self.domain, keys)
         self.env_id = None if self.eval_env is None else self.eval_env.id
         self.eval_episodes = config.eval_episodes or self.domain.eval_episodes
+        self.final_eval_episodes = config.final_eval_episodes or self.eval_episodes
         bounds = None
         if self.eval_env is not None:
             obs_dim, act_dim, low, high = env_sizes(self.eval_env)
@@ -434,10 +443,15 @@ def load_run(out: str | Path) -> StoredRun:
     return StoredRun(run, carry, Progress.from_dict(progress), run_dir)
 
 
+LAST_EVALS = 3
+"""A run's last-evaluations score averages this many evaluations (each seed's own)."""
+
+
 def summarize(
     run: Run, evals: list[dict[str, Any]], seeds: list[int] | None = None
 ) -> dict[str, Any]:
-    """Per-seed final and best evaluation, and mean +- std (over seeds, ddof 0) of the final."""
+    """Per-seed final, best and last-three-mean evaluation, and mean +- std (over seeds, ddof
+    0) of the final and of the last-three mean."""
     seeds = run.seeds if seeds is None else seeds
     per_seed: dict[str, Any] = {}
     summary: dict[str, Any] = {"per_seed": per_seed}
@@ -449,13 +463,16 @@ def summarize(
     for i, seed in enumerate(seeds):
         seed_hist = [h[i] for h in history]
         best = int(np.argmax(seed_hist))
+        last = seed_hist[-LAST_EVALS:]
         entry: dict[str, Any] = {
             "final": {"step": evals[-1]["step"], "return": float(final[i].mean())},
             "best": {"step": evals[best]["step"], "return": float(seed_hist[best])},
+            "last3": {"evaluations": len(last), "return": float(np.mean(last))},
         }
         if run.ref is not None:
-            entry["final"]["score"] = float(normalized_score(final[i].mean(), run.ref))
-            entry["best"]["score"] = float(normalized_score(seed_hist[best], run.ref))
+            for key, value in (("final", final[i].mean()), ("best", seed_hist[best])):
+                entry[key]["score"] = float(normalized_score(value, run.ref))
+            entry["last3"]["score"] = float(np.mean(normalized_score(np.asarray(last), run.ref)))
         if success is not None:
             entry["final"]["success"] = float(success[i].mean())
         per_seed[str(seed)] = entry
@@ -467,6 +484,11 @@ def summarize(
     if run.ref is not None:
         scores = normalized_score(final_means, run.ref)
         summary["score_mean"], summary["score_std"] = float(scores.mean()), float(scores.std())
+        last3 = np.asarray([per_seed[str(seed)]["last3"]["score"] for seed in seeds])
+        summary["last3_score_mean"], summary["last3_score_std"] = (
+            float(last3.mean()),
+            float(last3.std()),
+        )
     if success is not None:
         rates = success.mean(axis=1)
         summary["success_metric"] = run.domain.success

@@ -183,9 +183,11 @@ class Loop:
                 if self.bar is not None:
                     self.bar.set_postfix(ess=f"{float(ess[:, i].mean()):.3f} LOW")
 
-    def evaluate(self) -> None:
-        """Evaluate every seed now, log it and keep it in the progress."""
-        episodes = self.run.evaluate(self.carry.state, self.run.eval_episodes)
+    def evaluate(self, final: bool = False) -> None:
+        """Evaluate every seed now (a phase's last evaluation with the final episode count),
+        log it and keep it in the progress."""
+        n = self.run.final_eval_episodes if final else self.run.eval_episodes
+        episodes = self.run.evaluate(self.carry.state, n)
         if episodes is None:
             return
         returns, success = episodes
@@ -231,7 +233,7 @@ class Loop:
                     step += n
                     self.log(phase, metrics)
                     if phase.evaluates and (self.due(n) or step == phase.steps):
-                        self.evaluate()
+                        self.evaluate(final=step == phase.steps)
                     self.checkpoint(index, step)
                     if self.bar is not None:
                         self.bar.set_description(phase.name)
@@ -341,6 +343,7 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
         "seeds": run.seeds,
         "steps_per_phase": {p.name: p.steps for p in run.phases()},
         "eval_episodes": run.eval_episodes,
+        "final_eval_episodes": run.final_eval_episodes,
         "reference_scores": run.ref,
         **({"tuning": run.tuning} if run.tuning else {}),
         **summarize(run, progress.evals),
