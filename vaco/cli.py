@@ -403,8 +403,17 @@ class Record:
                 f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, return mean "
                 f"{s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
             )
+            _print_behaviour(dataset)
             _print_check(dataset)
         return 0
+
+
+def _print_behaviour(dataset: Any) -> None:
+    """The behaviour policies' average returns, sampled and deterministic, when known."""
+    known = (dataset.info.extra or {}).get("behaviour_returns") or {}
+    for name, returns in known.items():
+        shown = ", ".join(f"{how} {value:.1f}" for how, value in returns.items())
+        print(f"  behaviour {name}: 100-episode return {shown}")
 
 
 def _print_check(dataset: Any) -> None:

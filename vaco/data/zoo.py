@@ -183,6 +183,7 @@ def tier_info(
     }
     if tier in ("medium", "expert", "medium-expert"):
         extra["medium_step"], extra["expert_step"] = medium, expert
+    extra["behaviour_returns"] = behaviour_returns(manifest, tier)
     if tier == "medium-replay":
         extra["up_to_step"] = medium
     if part_sizes is not None:
@@ -191,6 +192,22 @@ def tier_info(
     return recorded_info(
         env_id, tier, manifest["random"]["return"], manifest["expert"]["return"], extra
     )
+
+
+def behaviour_returns(manifest: dict[str, Any], tier: str) -> dict[str, dict[str, float]]:
+    """The 100-episode average returns of the snapshots that act in ``tier``, sampling (as
+    they act in the data) and deterministic (their mean action); for medium-replay, the
+    medium snapshot that ends the buffer. The random tier's is the uniform policy's."""
+    if tier == "random":
+        return {"random": {"sampled": float(manifest["random"]["return"])}}
+    parts = {"medium-expert": ["medium", "expert"], "medium-replay": ["medium"]}.get(tier, [tier])
+    return {
+        name: {
+            "sampled": float(manifest[name]["return"]),
+            "deterministic": float(manifest[name]["return_deterministic"]),
+        }
+        for name in parts
+    }
 
 
 def _rebuild_replay(
