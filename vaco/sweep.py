@@ -259,10 +259,11 @@ def run_sweep(
     max_retries: int = 2,
     log: Callable[[str], None] = print,
     gpus_per_cell: float = 0.0,
+    on_done: Callable[[Cell, Path], None] | None = None,
 ) -> dict[str, Any]:
     """Run every unfinished cell of ``sweep`` into ``out`` (default: the config's ``out``,
-    else runs/sweeps/NAME), locally or on Ray. Returns ``{"done": [cell keys], "failed":
-    {cell key: message}}``."""
+    else runs/sweeps/NAME), locally or on Ray; ``on_done(cell, directory)`` is called as each
+    cell finishes. Returns ``{"done": [cell keys], "failed": {cell key: message}}``."""
     root = Path(out or sweep.out or f"runs/sweeps/{sweep.name}")
     write_text(root / SWEEP_FILE, yaml.safe_dump(sweep.to_dict(), sort_keys=False))
     cells = sweep.cells()
@@ -283,6 +284,8 @@ def run_sweep(
         if result is not None:
             report["done"].append(cell.key)
             log(cell_line(cell, result, took))
+            if on_done is not None:
+                on_done(cell, dirs[cell.key])
         else:
             report["failed"][cell.key] = error
             log(f"{cell.key}: FAILED: {error}")

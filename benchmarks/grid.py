@@ -1,0 +1,112 @@
+"""A sweep that outlives the machine it runs on: each finished cell is committed as it lands.
+
+    python -m benchmarks.grid configs/table1-rebuilt.yaml [--labels bc,iql] [--workers 1] [--commit]
+
+The grid's output directory (the config's ``out``, under benchmarks/results/) is tracked by
+git. Before training, every dataset the config names that is missing and is one of the zoo's
+tiers (``datasets/Hopper-v5-medium-expert.hdf5``) is recorded at the zoo's default size, as
+``vaco data record hopper-medium-expert-v5`` records it (the same seed gives the same bytes).
+Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid started on a
+fresh clone skips the committed cells and continues where the last machine stopped. With
+``--commit``, each cell's small files (``COMMITTED``: the result, config, dataset summary,
+metrics and cell description, never its checkpoint or policies) are committed as soon as the
+cell finishes, one commit per cell, and only those paths, so other work in the tree is left
+alone. ``vaco report OUT`` renders whatever has finished.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from vaco.errors import VacoError
+from vaco.sweep import Cell, SweepConfig, run_sweep
+
+COMMITTED = ("result.json", "config.yaml", "dataset.json", "metrics.jsonl", "cell.yaml")
+"""A finished cell's files that are committed; everything else in its directory is not."""
+_ZOO_FILE = re.compile(r"(?P<env>[A-Za-z0-9]+)-v(?P<v>\d+)-(?P<tier>[a-z-]+)\.hdf5")
+
+
+def record_missing(sweep: SweepConfig) -> None:
+    """Record each missing dataset of ``sweep`` that names a zoo tier (ENV-vN-TIER.hdf5)."""
+    from vaco.cli import _print_behaviour, _print_check
+    from vaco.data import write_hdf5, zoo
+
+    for entry in sweep.datasets:
+        path = Path(entry.spec)
+        match = _ZOO_FILE.fullmatch(path.name)
+        if path.exists() or match is None:
+            continue
+        name = f"{match['env'].lower()}-{match['tier']}-v{match['v']}"
+        parsed = zoo.parse_name(name)
+        if parsed is None:
+            continue
+        t0 = time.perf_counter()
+        dataset = zoo.rebuild(*parsed)
+        write_hdf5(dataset, path)
+        print(f"recorded {path} ({name}) in {time.perf_counter() - t0:.0f} s", flush=True)
+        _print_behaviour(dataset)
+        _print_check(dataset)
+
+
+def commit_cell(cell: Cell, directory: Path, tries: int = 5) -> None:
+    """One commit holding this cell's `COMMITTED` files, and only them."""
+    files = [str(directory / name) for name in COMMITTED if (directory / name).exists()]
+    sweep_file = directory.parents[2] / "sweep.yaml"
+    if sweep_file.exists():
+        files.append(str(sweep_file))
+    message = f"Grid cell {cell.key} ({directory.parents[2].name})"
+    for attempt in range(tries):
+        add = subprocess.run(["git", "add", "-f", "--", *files], capture_output=True, text=True)
+        done = add.returncode == 0 and (
+            subprocess.run(
+                ["git", "commit", "-q", "-m", message, "--", *files], capture_output=True, text=True
+            ).returncode
+            == 0
+        )
+        if done:
+            print(f"committed {cell.key}", flush=True)
+            return
+        time.sleep(2.0 * (attempt + 1))  # another git command holds the index lock
+    print(f"warning: could not commit {cell.key}; commit {directory} by hand", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("config", help="a sweep config (configs/*.yaml) with an `out` folder")
+    parser.add_argument("--labels", default="", help="only these algorithm labels (a,b,c)")
+    parser.add_argument("--workers", type=int, default=None, help="cells side by side")
+    parser.add_argument("--commit", action="store_true", help="commit each cell as it lands")
+    args = parser.parse_args(argv)
+    try:
+        sweep = SweepConfig.load(args.config)
+        if args.labels:
+            wanted = set(args.labels.split(","))
+            unknown = wanted - {a.label for a in sweep.algos}
+            if unknown:
+                raise VacoError(f"--labels: {sorted(unknown)} are not in {args.config}")
+            algos = tuple(a for a in sweep.algos if a.label in wanted)
+            sweep = dataclasses.replace(sweep, algos=algos)
+        if not sweep.out:
+            raise VacoError(f"{args.config}: give the grid an `out` folder to commit into")
+        record_missing(sweep)
+        report = run_sweep(
+            sweep,
+            workers=args.workers,
+            progress_bar=False,
+            on_done=commit_cell if args.commit else None,
+        )
+    except VacoError as exc:
+        print(f"vaco: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{len(report['done'])} cells finished, {len(report['failed'])} failed")
+    return 1 if report["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
