@@ -74,9 +74,12 @@ def discounted_returns(
 
 def row_tiers(dataset: Dataset) -> np.ndarray | None:
     """The behaviour tier of every row, from a mixture's ``part_tiers`` and
-    ``part_transitions`` metadata (vaco's medium-expert recordings), or the dataset's own tier
+    ``part_transitions`` metadata (vaco's medium-expert recordings) or its repeating
+    ``tier_cycle`` (the projectile mixture), or the dataset's own tier
     for every row; None when neither is known."""
     extra = dataset.info.extra or {}
+    if "tier_cycle" in extra:  # rows of several behaviours interleaved (the projectile mixture)
+        return np.resize(np.asarray(extra["tier_cycle"]), dataset.n_transitions)
     if "part_tiers" in extra and "part_transitions" in extra:
         sizes = [int(n) for n in extra["part_transitions"]]
         if sum(sizes) == dataset.n_transitions:

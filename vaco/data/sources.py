@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -15,7 +16,12 @@ from vaco.errors import VacoError
 
 
 def _projectile(
-    name: str, arrays: dict[str, np.ndarray], tier: str, how: str, seed: int
+    name: str,
+    arrays: dict[str, np.ndarray],
+    tier: str,
+    how: str,
+    seed: int,
+    extra: dict[str, Any] | None = None,
 ) -> Dataset:
     return Dataset(
         **arrays,
@@ -27,7 +33,7 @@ def _projectile(
             ref_max_score=projectile.mean_optimal_distance(),
             tier=tier,
             source="builtin",
-            extra={"seed": seed, "how": how},
+            extra={"seed": seed, "how": how, **(extra or {})},
         ),
     )
 
@@ -43,7 +49,8 @@ def projectile_medium_expert(seed: int = 0) -> Dataset:
     `vaco.envs.projectile.medium_expert_arrays`)."""
     how = "500 uniform heights x (2 optimal-angle + 2 optimal+20deg launches), 2deg noise"
     arrays = projectile.medium_expert_arrays(seed=seed)
-    return _projectile("projectile-medium-expert", arrays, "medium-expert", how, seed)
+    cycle = {"tier_cycle": list(projectile.MEDIUM_EXPERT_CYCLE)}
+    return _projectile("projectile-medium-expert", arrays, "medium-expert", how, seed, cycle)
 
 
 BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {

@@ -111,6 +111,10 @@ MEDIUM_OFFSET_DEG = 20.0
 NOISE_DEG = 2.0
 
 
+MEDIUM_EXPERT_CYCLE = ("expert", "expert", "medium", "medium")
+"""The behaviour of each row of `medium_expert_arrays`, repeating."""
+
+
 def medium_expert_arrays(seed: int = 0, n_heights: int = 500) -> dict[str, np.ndarray]:
     """A mixture with known quality, shaped like D4RL's medium-expert: at each random height,
     two launches of an expert (the optimal angle) and two of a medium policy (20 degrees too
@@ -118,7 +122,8 @@ def medium_expert_arrays(seed: int = 0, n_heights: int = 500) -> dict[str, np.nd
     expert, expert, medium, medium."""
     rng = np.random.default_rng(seed)
     h = np.repeat(rng.uniform(0.0, MAX_HEIGHT, n_heights), 4)
-    offset = np.tile([0.0, 0.0, 1.0, 1.0], n_heights) * np.radians(MEDIUM_OFFSET_DEG)
+    medium = np.asarray([t == "medium" for t in MEDIUM_EXPERT_CYCLE], np.float64)
+    offset = np.tile(medium, n_heights) * np.radians(MEDIUM_OFFSET_DEG)
     noise = rng.normal(0.0, np.radians(NOISE_DEG), len(h))
     angles = np.clip(optimal_angle(h) + offset + noise, 0.0, np.pi / 2.0)
     return _launches(h, angles)
