@@ -14,8 +14,10 @@ from vaco.algos.td3 import td3_actor_loss, td3bc_actor_loss
 from vaco.algos.vaco import (
     OuterProblem,
     VACOConfig,
+    batch_mean_action_gradient,
     hypergradient_autodiff,
     hypergradient_closed_form,
+    hypergradient_local,
     meta_inputs,
     noise_sigma,
     outer_objective,
@@ -133,6 +135,36 @@ def test_hypergradient_closed_form_matches_autodiff() -> None:
         a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
         assert float(jnp.linalg.norm(a)) > 0
         assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
+
+
+def test_centered_and_local_meta_signals() -> None:
+    problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(3), hidden=32, eta=1e-3)
+    # centered: the outer objective's action gradient has batch mean 0, and both forms agree
+    center = batch_mean_action_gradient(problem, phi)
+    centered = problem._replace(center=center)
+    obs = problem.batch.observations
+    grad_a = jax.grad(
+        lambda a: jnp.sum(problem.q_fn(obs, a) - a @ center)  # type: ignore[operator]
+    )(problem.policy_apply(phi, problem.noisy_obs))
+    assert float(jnp.abs(grad_a.mean(axis=0)).max()) < 1e-5 < float(jnp.abs(center).max())
+    _, g1, _ = hypergradient_autodiff(centered, alpha, phi)
+    _, g2, _ = hypergradient_closed_form(centered, alpha, phi)
+    _, g0, _ = hypergradient_closed_form(problem, alpha, phi)
+    a, b, c = (jax.flatten_util.ravel_pytree(g)[0] for g in (g1, g2, g0))
+    assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
+    assert float(jnp.linalg.norm(a - c) / jnp.linalg.norm(c)) > 1e-2  # it is another signal
+    # local: the meta gradient is the weights' VJP of -(2 eta / B^2) x first-order advantage
+    _, g_local, inner = hypergradient_local(problem, alpha, phi)
+    pi = problem.policy_apply(phi, obs)
+    dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
+    first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)
+    b_size = obs.shape[0]
+    _, vjp = jax.vjp(problem.weight_fn, alpha)
+    (by_hand,) = vjp(-(2 * problem.eta / b_size**2) * first)
+    x, y = (jax.flatten_util.ravel_pytree(g)[0] for g in (g_local, by_hand))
+    assert float(jnp.linalg.norm(x)) > 0
+    assert float(jnp.linalg.norm(x - y) / jnp.linalg.norm(y)) < 1e-5
+    assert np.allclose(inner.pred, pi, atol=1e-6)
 
 
 def test_hypergradient_matches_central_finite_differences() -> None:

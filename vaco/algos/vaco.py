@@ -118,6 +118,21 @@ class VACOConfig(ValueConfig):
         "same policy (more meta steps per policy step)",
         1,
     )
+    meta_signal: Literal["paper", "centered", "local"] = doc(
+        "the per-sample signal the meta network learns from. paper: Eq. 8's one-step "
+        "hypergradient, dJ/dw_i = -(eta/B) <grad J(phi'), grad l_i(phi)>. centered: the same "
+        "with the outer objective's action gradient centred by its batch mean, which removes "
+        "the tilt every sample shares through the policy's tangent kernel. local: each "
+        "sample's own term with an identity kernel, dJ/dw_i proportional to "
+        "-(a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)), the first-order advantage of the sample's "
+        "action over the policy's (benchmarks/signal_study.py, vaco-design.md)",
+        "paper",
+    )
+    meta_use_advantage: bool = doc(
+        "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
+        "standardised over the batch like Q",
+        False,
+    )
     schedule: Literal["two-phase", "joint"] = doc(
         "two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase"
     )
@@ -128,10 +143,12 @@ def standardize(x: jax.Array) -> jax.Array:
     return (x - jnp.mean(x)) / (jnp.std(x) + 1e-6)
 
 
-def meta_inputs(batch: Batch, q: jax.Array, cfg: VACOConfig) -> jax.Array:
-    """The meta network's input: the chosen subset of ``(s, a, Q)``, with Q standardised over
-    the batch, or divided by its mean magnitude, so its scale does not depend on the reward
-    units."""
+def meta_inputs(
+    batch: Batch, q: jax.Array, cfg: VACOConfig, advantage: jax.Array | None = None
+) -> jax.Array:
+    """The meta network's input: the chosen subset of ``(s, a, Q)`` and, with
+    ``meta_use_advantage``, ``Q - V``; Q is standardised over the batch, or divided by its
+    mean magnitude, so its scale does not depend on the reward units."""
     parts = []
     if cfg.meta_use_state:
         parts.append(batch.observations)
@@ -144,6 +161,10 @@ def meta_inputs(batch: Batch, q: jax.Array, cfg: VACOConfig) -> jax.Array:
             "raw": lambda: q,
         }[cfg.meta_q_input]()
         parts.append(q_in[:, None])
+    if cfg.meta_use_advantage:
+        if advantage is None:
+            raise VacoError("meta_use_advantage needs the critic's V")
+        parts.append(standardize(advantage)[:, None])
     return jax.lax.stop_gradient(jnp.concatenate(parts, axis=-1))
 
 
@@ -211,12 +232,26 @@ class OuterProblem(NamedTuple):
     """Divisor of J (mean|Q| of the batch, or 1)."""
     eta: float
     """Size of the virtual inner step."""
+    center: jax.Array | None = None
+    """A batch-mean action gradient to remove from the objective (``meta_signal="centered"``)."""
 
 
 def outer_objective(problem: OuterProblem, params: Any) -> jax.Array:
-    """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``."""
+    """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``; with a ``center``
+    ``g``, ``mean(-(Q(s, pi) - g . pi)) / q_scale``, whose action gradient has batch mean 0."""
     actions = problem.policy_apply(params, problem.noisy_obs)
-    return -jnp.mean(problem.q_fn(problem.batch.observations, actions)) / problem.q_scale
+    q = problem.q_fn(problem.batch.observations, actions)
+    if problem.center is not None:
+        q = q - actions @ problem.center
+    return -jnp.mean(q) / problem.q_scale
+
+
+def batch_mean_action_gradient(problem: OuterProblem, params: Any) -> jax.Array:
+    """``mean_j grad_a Q(s_j, pi(s_j + noise))`` at ``params``, with no gradient."""
+    actions = problem.policy_apply(params, problem.noisy_obs)
+    obs = problem.batch.observations
+    grad_a = jax.grad(lambda a: jnp.sum(problem.q_fn(obs, a)))(actions)
+    return jax.lax.stop_gradient(jnp.mean(grad_a, axis=0))
 
 
 def hypergradient_autodiff(
@@ -260,6 +295,26 @@ def hypergradient_closed_form(
     return value, grad_alpha, inner
 
 
+def hypergradient_local(
+    problem: OuterProblem, meta_params: Any, policy_params: Any
+) -> tuple[jax.Array, Any, InnerStep]:
+    """``meta_signal="local"``: the hypergradient with the policy's tangent kernel replaced by
+    the identity, so a sample's BC step moves the policy at its own state only. Then
+    ``dJ/dw_i = -(2 eta / B^2) (a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)) / q_scale``, the
+    first-order advantage of the sample's action over the policy's at ``s_i`` (clean states:
+    the outer noise does not enter). Returns ``(J at phi', dJ/dalpha, inner step at phi)``."""
+    p = problem
+    weights, weight_vjp = jax.vjp(p.weight_fn, meta_params)
+    inner = inner_gradient(p.policy_apply, policy_params, p.batch, weights)
+    obs, actions = p.batch.observations, p.batch.actions
+    grad_a = jax.grad(lambda a: jnp.sum(p.q_fn(obs, a)))(inner.pred)
+    advantage = jnp.sum((actions - inner.pred) * grad_a, axis=-1) / p.q_scale
+    batch = weights.shape[0]
+    (grad_alpha,) = weight_vjp(-(2.0 * p.eta / batch**2) * advantage)
+    value = outer_objective(p, sgd_step(policy_params, inner.grads, p.eta))
+    return value, grad_alpha, inner
+
+
 HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
 
 
@@ -292,6 +347,7 @@ class VACO(ValueAndPolicy):
             obs_dim * config.meta_use_state
             + act_dim * config.meta_use_action
             + int(config.meta_use_q)
+            + int(config.meta_use_advantage)
         )
 
     def init(self, key: jax.Array) -> VACOState:
@@ -326,7 +382,7 @@ class VACO(ValueAndPolicy):
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
-        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg))
+        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg, self.advantage(state, batch)))
         sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
@@ -339,9 +395,13 @@ class VACO(ValueAndPolicy):
         problem = OuterProblem(
             weight_fn, self.policy.net.apply, q_fn, batch, noisy_obs, q_scale, cfg.virtual_lr
         )
-        outer, grad_alpha, inner = HYPERGRADIENTS[cfg.hypergradient](
-            problem, meta_params, state.policy.params
+        if cfg.meta_signal == "centered":
+            center = batch_mean_action_gradient(problem, state.policy.params)
+            problem = problem._replace(center=center)
+        hypergradient = (
+            hypergradient_local if cfg.meta_signal == "local" else HYPERGRADIENTS[cfg.hypergradient]
         )
+        outer, grad_alpha, inner = hypergradient(problem, meta_params, state.policy.params)
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
         # phi_{t-1}. Outer loop (Eq. 9): the hypergradient was taken at the same phi_{t-1}, the
@@ -350,7 +410,7 @@ class VACO(ValueAndPolicy):
         policy = self.policy.step_with_grads(state.policy, inner.grads)
         meta = apply_grads(self.meta_opt, state.meta, grad_alpha)
         for _ in range(cfg.meta_steps - 1):
-            _, grad_more, _ = HYPERGRADIENTS[cfg.hypergradient](problem, meta.params, policy_params)
+            _, grad_more, _ = hypergradient(problem, meta.params, policy_params)
             meta = apply_grads(self.meta_opt, meta, grad_more)
         if cfg.meta_every > 1:
             due = state.bilevel_step % cfg.meta_every == 0
@@ -394,7 +454,16 @@ class VACO(ValueAndPolicy):
             Phase("bilevel", steps, bilevel),
         ]
 
+    def advantage(self, state: VACOState, batch: Batch) -> jax.Array | None:
+        """``Q(s, a) - V(s)`` of the frozen critic when the meta network reads it, else None."""
+        if not self.config.meta_use_advantage:
+            return None
+        critic = jax.lax.stop_gradient(state.critic)
+        q = self.value.min_q(critic.q.params, batch.observations, batch.actions)
+        return q - self.value.value.apply(critic.v.params, batch.observations)
+
     def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        return self.weight_fn(meta_inputs(batch, q, self.config))(state.meta.params)
+        inputs = meta_inputs(batch, q, self.config, self.advantage(state, batch))
+        return self.weight_fn(inputs)(state.meta.params)
