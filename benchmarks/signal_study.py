@@ -25,7 +25,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from benchmarks.common import write_result
-from vaco.analysis.signal import SIGNALS, auroc, batch_signals
+from vaco.analysis.scoring import auroc
+from vaco.analysis.signal import SIGNALS, batch_signals
 from vaco.analysis.weights import pearson
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -22,6 +23,8 @@ import pytest
         "domains",
         "levers",
         "physics",
+        "grid",
+        "signal_study",
     ],
 )
 def test_benchmark_modules_import(name: str) -> None:
@@ -68,3 +71,33 @@ def test_physics_benchmark_runs_tiny(tmp_path: Path) -> None:
     assert all(v > 0 for v in report["seconds"].values())
     # after one step the batched physics still starts from the same state as sequential stepping
     assert report["max_state_drift_after_step"]["1"] < 1e-9
+
+
+def test_grid_commits_a_finished_cell_and_nothing_else(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from benchmarks.grid import COMMITTED, commit_cell
+    from vaco.sweep import Cell
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=tmp_path, capture_output=True, text=True, check=True
+        ).stdout
+
+    git("init", "-q")
+    git("config", "user.email", "test@example.com")
+    git("config", "user.name", "test")
+    (tmp_path / "other.txt").write_text("work in progress\n")
+    git("add", "other.txt")  # staged work of someone else stays staged and uncommitted
+    cell = Cell("data/Hopper-v5-medium-expert.hdf5", "bc", "bc", {}, 0)
+    directory = tmp_path / "grid" / cell.key
+    directory.mkdir(parents=True)
+    (tmp_path / "grid" / "sweep.yaml").write_text("name: g\n")
+    for name in (*COMMITTED, "checkpoint.npz", "policy_seed0.npz", "worker.log"):
+        (directory / name).write_text(name)
+    monkeypatch.chdir(tmp_path)
+    commit_cell(cell, directory.relative_to(tmp_path))
+    committed = set(git("show", "--name-only", "--format=", "HEAD").split())
+    assert committed == {f"grid/{cell.key}/{n}" for n in COMMITTED} | {"grid/sweep.yaml"}
+    assert cell.key in git("log", "-1", "--format=%s")
+    assert git("diff", "--cached", "--name-only").split() == ["other.txt"]

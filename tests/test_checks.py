@@ -53,6 +53,17 @@ def test_row_tiers_from_part_metadata(tmp_path: Path) -> None:
     assert tiers is not None and list(tiers) == ["medium"] * 5 + ["expert"] * 7
 
 
+def test_row_tiers_of_the_interleaved_projectile_mixture() -> None:
+    from vaco.data import load_dataset
+
+    data = load_dataset("projectile-medium-expert")
+    tiers = row_tiers(data)
+    assert tiers is not None and len(tiers) == data.n_transitions
+    assert list(tiers[:8]) == ["expert", "expert", "medium", "medium"] * 2
+    # the expert rows are the better launches
+    assert data.rewards[tiers == "expert"].mean() > data.rewards[tiers == "medium"].mean()
+
+
 def test_ess_watch_warns_once_after_patience() -> None:
     watch = ESSWatch(2)
     messages = []

@@ -104,3 +104,29 @@ def test_meta_weights_stay_spread_and_rank_expert_data_higher(tmp_path: Path) ->
         )
         assert share > 0.75
         assert np.median(w[expert]) > np.median(w[~expert])
+
+
+@pytest.mark.slow
+def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> None:
+    """Issue 19's diagnostic on the projectile mixture: with no meta network, the per-sample
+    signal VACO's meta_signal=local learns from ranks the expert launches above the medium
+    ones at a trained BC policy (measured: AUROC 1.0 here; 1.0 with 256 hidden units and 3000
+    steps, where the paper's raw signal gave 0.60)."""
+    from benchmarks.signal_study import study
+
+    for algo in ("iql", "bc"):
+        run = RunConfig(
+            algo=algo,
+            dataset="projectile-medium-expert",
+            seeds=(0,),
+            steps=1500,
+            chunk=1500,
+            eval_episodes=5,
+            options=dict(SMALL),
+            tensorboard=False,
+        )
+        train(run, tmp_path / algo, progress_bar=False)
+    result = study(str(tmp_path / "iql"), str(tmp_path / "bc"), batches=7)
+    at_bc = result["at_policy"]["bc"]
+    print({name: round(at_bc[name]["auroc_expert"], 3) for name in ("raw", "local", "q")})
+    assert at_bc["local"]["auroc_expert"] > 0.9

@@ -13,6 +13,7 @@ import pytest
 from vaco.behaviour.sac import SACConfig, train_sac
 from vaco.cli import main
 from vaco.data import read_hdf5, zoo
+from vaco.data.checks import sanity_report
 from vaco.errors import VacoError
 
 TINY = SACConfig(
@@ -152,10 +153,11 @@ def _sha(path: Path) -> str:
 
 
 def test_rebuild_from_the_shipped_zoo_is_byte_identical(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     args = ["data", "record", "hopper-medium-expert-v5", "--size", "300", "--no-minari"]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    printed = capsys.readouterr().out
     assert main([*args, "--out", str(tmp_path / "b")]) == 0
     a, b = (tmp_path / d / "Hopper-v5-medium-expert.hdf5" for d in "ab")
     assert _sha(a) == _sha(b)
@@ -165,6 +167,18 @@ def test_rebuild_from_the_shipped_zoo_is_byte_identical(
     assert ds.info.ref_max_score == manifest["expert"]["return"]
     assert ds.info.extra["expert_step"] == manifest["expert"]["step"] == manifest["sac_steps"]
     assert ds.info.extra["episodes"] == len(ds.episode_starts)
+    # The tier records its behaviours' returns, sampled and deterministic, and prints them
+    # beside the checks, which it passes.
+    for part in ("medium", "expert"):
+        returns = ds.info.extra["behaviour_returns"][part]
+        assert returns == {
+            "sampled": manifest[part]["return"],
+            "deterministic": manifest[part]["return_deterministic"],
+        }
+        assert f"behaviour {part}: 100-episode return sampled {returns['sampled']:.1f}" in printed
+    report = sanity_report(ds)
+    assert report["next_obs_continuity"] == 1.0 and report["action_r2_linear"] > 0.05
+    assert "checks: next_observations continue 1.0000" in printed
     # Another seed, and this time also as a Minari dataset, read back by Minari itself.
     pytest.importorskip("minari")
     import minari

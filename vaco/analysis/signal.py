@@ -30,8 +30,6 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-import numpy as np
-from scipy.stats import rankdata
 
 from vaco.algos.bc import per_sample_bc_losses
 
@@ -65,10 +63,9 @@ def batch_signals(
     phi_prime = jax.tree_util.tree_map(
         lambda p, g: p - eta * g, policy_params, jax.grad(bc_loss)(policy_params)
     )
-    pi_prime = policy_apply(phi_prime, obs)
-    g_bar = jax.lax.stop_gradient(
-        jnp.mean(jax.grad(lambda a: jnp.sum(q_fn(obs, a)))(pi_prime), axis=0)
-    )
+    pi = policy_apply(policy_params, obs)
+    grad_a = jax.grad(lambda a: jnp.sum(q_fn(obs, a)))(pi)
+    g_bar = jax.lax.stop_gradient(jnp.mean(grad_a, axis=0))  # as VACO's meta_signal="centered"
 
     def outer(params: Any, centered: bool) -> jax.Array:
         pi = policy_apply(params, obs)
@@ -97,8 +94,6 @@ def batch_signals(
         return _dot(jax.grad(outer_i)(phi_prime), g_l), jnp.sqrt(_dot(g_l, g_l))
 
     own, norms = jax.vmap(own_and_norm)(obs, actions)
-    pi = policy_apply(policy_params, obs)
-    grad_a = jax.grad(lambda a: jnp.sum(q_fn(obs, a)))(pi)
     clipped = jnp.maximum(raw, 0.0)
     v = v_fn(obs)
     return {
@@ -112,13 +107,3 @@ def batch_signals(
         "v": v,
         "advantage": q_data - v,
     }
-
-
-def auroc(score: np.ndarray, positive: np.ndarray) -> float:
-    """The probability that a positive row scores above a negative one (ties count half)."""
-    positive = np.asarray(positive, bool)
-    n_pos, n_neg = int(positive.sum()), int((~positive).sum())
-    if n_pos == 0 or n_neg == 0:
-        return float("nan")
-    ranks = rankdata(np.asarray(score, np.float64))
-    return float((ranks[positive].sum() - n_pos * (n_pos + 1) / 2) / (n_pos * n_neg))
