@@ -55,20 +55,20 @@ def record_missing(sweep: SweepConfig) -> None:
 
 
 def commit_cell(cell: Cell, directory: Path, tries: int = 5) -> None:
-    """One commit holding this cell's `COMMITTED` files, and only them."""
+    """One commit holding this cell's `COMMITTED` files, and only them, in the git
+    repository that holds the cell (links resolved, so the code may run from elsewhere)."""
+    directory = directory.resolve()
     files = [str(directory / name) for name in COMMITTED if (directory / name).exists()]
     sweep_file = directory.parents[2] / "sweep.yaml"
     if sweep_file.exists():
         files.append(str(sweep_file))
     message = f"Grid cell {cell.key} ({directory.parents[2].name})"
+
+    def git(*args: str) -> bool:
+        return subprocess.run(["git", *args], cwd=directory, capture_output=True).returncode == 0
+
     for attempt in range(tries):
-        add = subprocess.run(["git", "add", "-f", "--", *files], capture_output=True, text=True)
-        done = add.returncode == 0 and (
-            subprocess.run(
-                ["git", "commit", "-q", "-m", message, "--", *files], capture_output=True, text=True
-            ).returncode
-            == 0
-        )
+        done = git("add", "-f", "--", *files) and git("commit", "-q", "-m", message, "--", *files)
         if done:
             print(f"committed {cell.key}", flush=True)
             return

@@ -95,8 +95,8 @@ def test_grid_commits_a_finished_cell_and_nothing_else(
     (tmp_path / "grid" / "sweep.yaml").write_text("name: g\n")
     for name in (*COMMITTED, "checkpoint.npz", "policy_seed0.npz", "worker.log"):
         (directory / name).write_text(name)
-    monkeypatch.chdir(tmp_path)
-    commit_cell(cell, directory.relative_to(tmp_path))
+    monkeypatch.chdir(tmp_path / "grid")
+    commit_cell(cell, directory.relative_to(tmp_path / "grid"))
     committed = set(git("show", "--name-only", "--format=", "HEAD").split())
     assert committed == {f"grid/{cell.key}/{n}" for n in COMMITTED} | {"grid/sweep.yaml"}
     assert cell.key in git("log", "-1", "--format=%s")
