@@ -69,6 +69,20 @@ def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
             for s in (0, 1)
         ]
         assert f"{np.mean(finals):.1f} ± {np.std(finals):.1f} (n=2)" in text
+        results = [
+            json.loads(
+                (
+                    sweep_root / "projectile-medium-expert" / label / f"seed{s}" / "result.json"
+                ).read_text()
+            )["per_seed"][str(s)]
+            for s in (0, 1)
+        ]
+        last3 = [r["last3"]["score"] for r in results]
+        assert all(r["last3"]["evaluations"] == 1 for r in results)  # one evaluation per run
+        assert f"{np.mean(last3):.1f} ± {np.std(last3):.1f} (n=2)" in text.split("last three")[1]
+    # Table 1's layout: a dataset per row, a method per column
+    header = next(line for line in text.splitlines() if line.startswith("| dataset |"))
+    assert header.split("|")[2:5] == [" bc-awr ", " vaco ", " vaco-no-q "]
     rows = list(csv.DictReader((out / "scores.csv").open()))
     assert {r["algorithm"] for r in rows} == {"vaco", "bc-awr", "vaco-no-q"}
     assert all(r["run_commits"] and r["machines"] and r["seeds"] == "2" for r in rows)

@@ -89,6 +89,10 @@ class Group:
     algo: str
     finals: list[float] = field(default_factory=list)
     bests: list[float] = field(default_factory=list)
+    last3s: list[float] = field(default_factory=list)
+    """Each seed's mean score over its last three evaluations (runs that record it)."""
+    successes: list[float] = field(default_factory=list)
+    """Each seed's final success rate, where the domain has one."""
     runs: list[Path] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
     source: str | None = None
@@ -126,6 +130,10 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
             group.seeds.append(int(seed))
             group.finals.append(entry["final"]["score"])
             group.bests.append(entry["best"]["score"])
+            if "score" in entry.get("last3", {}):
+                group.last3s.append(entry["last3"]["score"])
+            if "success" in entry["final"]:
+                group.successes.append(entry["final"]["success"])
         group.runs.append(run)
         group.train_time.append(result["train_time_s"] / max(len(result["seeds"]), 1))
         group.updates.append(result["updates"])
@@ -183,59 +191,105 @@ def score_tables(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[
 def score_table(
     groups: dict[tuple[str, str], Group], datasets: list[str]
 ) -> tuple[list[str], list[dict[str, Any]]]:
-    """Markdown lines of the score table of ``datasets`` and its CSV rows."""
+    """Markdown lines of the tables of ``datasets`` and their CSV rows. As the paper lays
+    them out: datasets in rows and methods in columns, final mean ± std over seeds, with a
+    success-rate column per method where the domain has one; then the same for each seed's
+    mean of its last three evaluations; then ours against the paper's cited numbers."""
     paper = paper_scores()
     labels = sorted({lab for d, lab in groups if d in datasets}, key=_label_order)
-    header = ["dataset"]
-    for lab in labels:
-        header += [f"{lab} final", f"{lab} best"]
-        if lab in PAPER_ROWS:
-            header += [f"{lab} paper (cited)", f"{lab} Δ"]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    rows: list[dict[str, Any]] = []
-    means: dict[str, list[tuple[str, float, float | None]]] = defaultdict(list)
-    for dataset in datasets:
+    present = {lab: [groups[(d, lab)] for d in datasets if (d, lab) in groups] for lab in labels}
+    success = [lab for lab in labels if any(g.successes for g in present[lab])]
+
+    def cited(dataset: str, lab: str) -> dict[str, Any] | None:
         task = task_name(dataset)
-        cells = [f"{dataset}" + (f" ({task})" if task else "")]
+        return paper.get((task, PAPER_ROWS.get(lab, ""))) if task else None
+
+    def layout(values: Any, with_success: bool) -> list[str]:
+        header = ["dataset", *labels, *(f"{lab} success" for lab in success if with_success)]
+        out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        means: dict[str, list[tuple[str, float]]] = defaultdict(list)
+        for dataset in datasets:
+            task = task_name(dataset)
+            cells = [dataset + (f" ({task})" if task else "")]
+            for lab in labels:
+                g = groups.get((dataset, lab))
+                vals = values(g) if g else []
+                cells.append(_with_n(vals))
+                if vals:
+                    means[lab].append((dataset, float(np.mean(vals))))
+            if with_success:
+                for lab in success:
+                    g = groups.get((dataset, lab))
+                    cells.append(pm([100 * v for v in g.successes]) if g else "-")
+            out.append("| " + " | ".join(cells) + " |")
+        out += _average_rows(datasets, labels, means, len(header) - 1 - len(labels))
+        return out
+
+    lines = layout(lambda g: g.finals, True)
+    if any(g.last3s for gs in present.values() for g in gs):
+        lines += ["", "Mean of each seed's last three evaluations, then mean ± std over seeds:", ""]
+        lines += layout(lambda g: g.last3s, False)
+    compared = [lab for lab in labels if lab in PAPER_ROWS]
+    if compared and any(cited(d, lab) for d in datasets for lab in compared):
+        header = ["dataset"]
+        for lab in compared:
+            header += [f"{lab} ours", f"{lab} paper (cited)", f"{lab} Δ"]
+        lines += ["", "Ours (final) against the paper's published numbers:", ""]
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for dataset in datasets:
+            cells = [dataset]
+            for lab in compared:
+                g, c = groups.get((dataset, lab)), cited(dataset, lab)
+                finals = g.finals if g else []
+                shown = (
+                    "-"
+                    if c is None
+                    else f"{c['score']:.1f}"
+                    + (f" ± {c['std']:.1f}" if "std" in c else "")
+                    + f" (T{c['table']})"
+                )
+                diff = f"{np.mean(finals) - c['score']:+.1f}" if finals and c else "-"
+                cells += [pm(finals), shown, diff]
+            lines.append("| " + " | ".join(cells) + " |")
+    rows: list[dict[str, Any]] = []
+    for dataset in datasets:
         for lab in labels:
             g = groups.get((dataset, lab))
-            finals = g.finals if g else []
-            cited = paper.get((task or "", PAPER_ROWS.get(lab, ""))) if task else None
-            cells += [_with_n(finals), pm(g.bests if g else [])]
-            if lab in PAPER_ROWS:
-                if cited is None:
-                    cells += ["-", "-"]
-                else:
-                    shown = f"{cited['score']:.1f}" + (
-                        f" ± {cited['std']:.1f}" if "std" in cited else ""
-                    )
-                    diff = f"{np.mean(finals) - cited['score']:+.1f}" if finals else "-"
-                    cells += [f"{shown} (T{cited['table']})", diff]
-            if g and finals:
-                means[lab].append(
-                    (dataset, float(np.mean(finals)), cited["score"] if cited else None)
-                )
-                rows.append(
-                    {
-                        "dataset": dataset,
-                        "task": task,
-                        "algorithm": lab,
-                        "seeds": len(finals),
-                        "final_mean": float(np.mean(finals)),
-                        "final_std": float(np.std(finals)),
-                        "best_mean": float(np.mean(g.bests)),
-                        "best_std": float(np.std(g.bests)),
-                        "paper": cited["score"] if cited else None,
-                        "paper_table": cited["table"] if cited else None,
-                        "final_minus_paper": float(np.mean(finals)) - cited["score"]
-                        if cited
-                        else None,
-                        "run_commits": " ".join(sorted({c for c, _ in g.stamps})),
-                        "machines": " ".join(sorted({m for _, m in g.stamps})),
-                        "budget": json.dumps(g.budget, sort_keys=True),
-                    }
-                )
-        lines.append("| " + " | ".join(cells) + " |")
+            if not g or not g.finals:
+                continue
+            c = cited(dataset, lab)
+            rows.append(
+                {
+                    "dataset": dataset,
+                    "task": task_name(dataset),
+                    "algorithm": lab,
+                    "seeds": len(g.finals),
+                    "final_mean": float(np.mean(g.finals)),
+                    "final_std": float(np.std(g.finals)),
+                    "best_mean": float(np.mean(g.bests)),
+                    "best_std": float(np.std(g.bests)),
+                    "last3_mean": float(np.mean(g.last3s)) if g.last3s else None,
+                    "last3_std": float(np.std(g.last3s)) if g.last3s else None,
+                    "success_mean": float(np.mean(g.successes)) if g.successes else None,
+                    "paper": c["score"] if c else None,
+                    "paper_table": c["table"] if c else None,
+                    "final_minus_paper": float(np.mean(g.finals)) - c["score"] if c else None,
+                    "run_commits": " ".join(sorted({s for s, _ in g.stamps})),
+                    "machines": " ".join(sorted({m for _, m in g.stamps})),
+                    "budget": json.dumps(g.budget, sort_keys=True),
+                }
+            )
+    return lines, rows
+
+
+def _average_rows(
+    datasets: list[str],
+    labels: list[str],
+    means: dict[str, list[tuple[str, float]]],
+    blanks: int,
+) -> list[str]:
+    """The average over datasets, and without expert data, where every dataset has runs."""
+    out = []
     for title, keep in (
         ("average", lambda d: True),
         ("average without expert", lambda d: not is_expert(task_name(d), d)),
@@ -244,14 +298,9 @@ def score_table(
         for lab in labels:
             kept = [m for m in means[lab] if keep(m[0])]
             complete = len(kept) == len([d for d in datasets if keep(d)])
-            value = f"{np.mean([m[1] for m in kept]):.1f}" if kept and complete else "-"
-            cells += [value, ""]
-            if lab in PAPER_ROWS:
-                published = [m[2] for m in kept if m[2] is not None]
-                ok = kept and complete and len(published) == len(kept)
-                cells += [f"{np.mean(published):.1f}" if ok else "-", ""]
-        lines.append("| " + " | ".join(cells) + " |")
-    return lines, rows
+            cells.append(f"{np.mean([m[1] for m in kept]):.1f}" if kept and complete else "-")
+        out.append("| " + " | ".join(cells + [""] * blanks) + " |")
+    return out
 
 
 def _with_n(values: list[float]) -> str:
@@ -446,11 +495,14 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
         "",
         "## Normalised scores (Tables 1, 2, 4, 5)",
         "",
-        "Mean ± std over seeds (ddof 0) of each seed's final evaluation (`final`, with the number "
-        "of seeds) and of each seed's best evaluation during training (`best`). `paper (cited)`: "
-        "the VACO paper's published number for the same task and method (its table in "
-        "brackets), from `vaco/paper_scores.yaml`, never mixed into ours; `Δ`: our final minus "
-        "it. Averages are shown only where every dataset of the row has runs.",
+        "As the paper's tables: datasets in rows, methods in columns, the mean ± std over "
+        "seeds (ddof 0) of each seed's final evaluation, with the number of seeds; a success "
+        "column (in %) per method where the domain has one. Below it, the same for each "
+        "seed's mean of its last three evaluations, and ours against the VACO paper's "
+        "published number for the same task and method (its table in brackets, from "
+        "`vaco/paper_scores.yaml`, never mixed into ours; `Δ`: our final minus it). Averages "
+        "are shown only where every dataset of the row has runs; the best evaluations during "
+        "training are in scores.csv.",
     ]
     if any(s != "d4rl" for s in sources) and any(r["paper"] is not None for r in rows):
         lines += [
