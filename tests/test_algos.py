@@ -331,6 +331,14 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     meta = MetaScorer((16, 16), "bounded", 20.0)
     w = meta.apply(meta.init(jax.random.PRNGKey(1), x), x)
     assert float(jnp.min(w)) >= 20.0**-0.5 - 1e-6 and float(jnp.max(w)) <= 20.0**0.5 + 1e-6
+    # centred logits: a shift of the output bias common to the batch changes no weight
+    centered = MetaScorer((16, 16), "bounded", 20.0, center=True)
+    params = centered.init(jax.random.PRNGKey(1), x)
+    shifted = jax.tree_util.tree_map_with_path(
+        lambda path, p: p + 3.0 if "Dense_2" in str(path) and "bias" in str(path) else p, params
+    )
+    a, b = centered.apply(params, x), centered.apply(shifted, x)
+    assert np.allclose(a, b, atol=1e-5) and not np.allclose(a, meta.apply(shifted, x))
 
     obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
     batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))

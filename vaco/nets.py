@@ -73,15 +73,21 @@ class MetaScorer(nn.Module):
     ``ratio ** (tanh(f) / 2)``, so any two weights differ by at most the factor ``ratio``
     (which bounds how far weighted BC can move from BC; see `VACOConfig.meta_output`).
     Which inputs it sees (state, action, Q) is decided by the caller, which concatenates them.
+    ``center``: the logits' mean over the batch (the first axis) is subtracted first, so a
+    shift common to the batch, which changes no normalised weight, cannot drift the logits
+    into the bound's flat ends.
     """
 
     hidden: Sequence[int]
     output: str = "softplus"
     ratio: float = 20.0
+    center: bool = False
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
         logits = MLP(self.hidden, 1)(x)[..., 0]
+        if self.center:
+            logits = logits - jnp.mean(logits, axis=0, keepdims=True)
         if self.output == "bounded":
             return jnp.exp(0.5 * jnp.log(self.ratio) * jnp.tanh(logits))
         return nn.softplus(logits)

@@ -91,6 +91,13 @@ class VACOConfig(ValueConfig):
         "bounded",
     )
     weight_ratio: float = doc("largest ratio between two weights when meta_output=bounded", 20.0)
+    meta_center_logits: bool = doc(
+        "subtract the batch mean of the meta network's logits before its output: a shift "
+        "common to the batch changes no normalised weight, so Adam's sign-like steps (eps "
+        "1e-12) let it drift until every logit sits in the bound's flat end and the weights "
+        "are uniform (measured with meta_signal=local on hopper-medium-expert)",
+        False,
+    )
     meta_q_input: Literal["standardized", "scaled", "raw"] = doc(
         "how Q enters the meta network: standardized over the batch ((Q - mean) / std), "
         "scaled (Q / mean|Q|, which keeps its sign) or raw (the critic's units, as Eq. 5 "
@@ -340,7 +347,10 @@ class VACO(ValueAndPolicy):
         super().__init__(config, obs_dim, act_dim)
         self.config = config
         self.meta = MetaScorer(
-            hidden_sizes(config.hidden, config.n_layers), config.meta_output, config.weight_ratio
+            hidden_sizes(config.hidden, config.n_layers),
+            config.meta_output,
+            config.weight_ratio,
+            config.meta_center_logits,
         )
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
