@@ -432,3 +432,17 @@ def test_auto_hypergradient_is_measured_recorded_and_kept(
     assert (
         json.loads((out / "result.json").read_text())["tuning"]["hypergradient"]["chose"] == chosen
     )
+
+
+def test_help_and_bad_flags_do_not_load_jax() -> None:
+    """`vaco --help`, `vaco train --help` and a mistyped flag answer without importing the
+    numerical stack (it took 11 s on a slow pass of this machine)."""
+    for argv in (["--help"], ["train", "--help"], ["train", "--no-such-flag"]):
+        code = (
+            "import sys\nfrom vaco.cli import main\ntry:\n"
+            f"    main({argv!r})\nexcept SystemExit:\n    pass\n"
+            "loaded = sorted(m for m in sys.modules if m.split('.')[0] in ('jax', 'flax'))\n"
+            "assert not loaded, loaded"
+        )
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr[-500:]

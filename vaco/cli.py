@@ -20,9 +20,9 @@ from typing import Annotated, Any
 
 import tyro
 
+from vaco.config import RunConfig, Seeds
 from vaco.errors import VacoError
 from vaco.io import read_config
-from vaco.run import RunConfig, Seeds
 
 Flag = Annotated[bool, tyro.conf.FlagCreatePairsOff]
 
