@@ -32,6 +32,13 @@ COMMITTED = ("result.json", "config.yaml", "dataset.json", "metrics.jsonl", "cel
 _ZOO_FILE = re.compile(r"(?P<env>[A-Za-z0-9]+)-v(?P<v>\d+)-(?P<tier>[a-z-]+)\.hdf5")
 
 
+def zoo_name(path: Path) -> str | None:
+    """The zoo tier a file name stands for (``Hopper-v5-medium-expert.hdf5`` ->
+    ``hopper-medium-expert-v5``, as `vaco data record` names its output), else None."""
+    match = _ZOO_FILE.fullmatch(path.name)
+    return None if match is None else f"{match['env'].lower()}-{match['tier']}-v{match['v']}"
+
+
 def record_missing(sweep: SweepConfig) -> None:
     """Record each missing dataset of ``sweep`` that names a zoo tier (ENV-vN-TIER.hdf5)."""
     from vaco.cli import _print_behaviour, _print_check
@@ -39,10 +46,9 @@ def record_missing(sweep: SweepConfig) -> None:
 
     for entry in sweep.datasets:
         path = Path(entry.spec)
-        match = _ZOO_FILE.fullmatch(path.name)
-        if path.exists() or match is None:
+        name = zoo_name(path)
+        if path.exists() or name is None:
             continue
-        name = f"{match['env'].lower()}-{match['tier']}-v{match['v']}"
         parsed = zoo.parse_name(name)
         if parsed is None:
             continue

@@ -76,8 +76,17 @@ def test_physics_benchmark_runs_tiny(tmp_path: Path) -> None:
 def test_grid_commits_a_finished_cell_and_nothing_else(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from benchmarks.grid import COMMITTED, commit_cell
+    from benchmarks.grid import COMMITTED, commit_cell, zoo_name
+    from vaco.data import zoo
     from vaco.sweep import Cell
+
+    # the grid's datasets are the files `vaco data record` writes for the zoo's tiers
+    assert zoo_name(Path("datasets/Walker2d-v5-medium-replay.hdf5")) == "walker2d-medium-replay-v5"
+    assert zoo.parse_name(zoo_name(Path("Hopper-v5-medium-expert.hdf5")) or "") == (
+        "Hopper-v5",
+        "medium-expert",
+    )
+    assert zoo_name(Path("hopper_medium-v2.hdf5")) is None
 
     def git(*args: str) -> str:
         return subprocess.run(
