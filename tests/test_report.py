@@ -156,3 +156,15 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
         "meta_weight",
         "iql_advantage",
     }
+
+
+def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_path: Path) -> None:
+    """A grid's committed cells keep no checkpoint (benchmarks/grid.py): the report still
+    renders, and says which weight studies it could not recompute."""
+    import shutil
+
+    root = tmp_path / "cells"
+    shutil.copytree(sweep_root, root, ignore=shutil.ignore_patterns("checkpoint.npz", "report"))
+    assert main(["report", str(root), "--out", str(tmp_path / "out")]) == 0
+    text = (tmp_path / "out" / "report.md").read_text()
+    assert text.count("no checkpoint here") == 2  # the two VACO seeds

@@ -428,6 +428,10 @@ def weight_studies(groups: dict[tuple[str, str], Group], out: Path) -> list[str]
             continue
         for run in g.runs:
             found = True
+            if not (run / "checkpoint.npz").exists():
+                # a committed grid cell keeps no checkpoint: its weights cannot be recomputed
+                lines.append(f"| {g.dataset}/{g.label} | {run.name} | no checkpoint here | | | | |")
+                continue
             study = study_run(run)
             name = f"weights-{g.dataset}-{g.label}-seed{study['seed']}.png"
             plot_study(study, out / name)
