@@ -80,6 +80,9 @@ def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
         last3 = [r["last3"]["score"] for r in results]
         assert all(r["last3"]["evaluations"] == 1 for r in results)  # one evaluation per run
         assert f"{np.mean(last3):.1f} ± {np.std(last3):.1f} (n=2)" in text.split("last three")[1]
+    # with two seeds a pair of methods is decided when it differs by more than 2 s.e.
+    decided = text.split("## Which comparisons the seeds decide")[1].split("##")[0]
+    assert "| projectile-medium-expert | bc-awr - vaco |" in decided
     # Table 1's layout: a dataset per row, a method per column
     header = next(line for line in text.splitlines() if line.startswith("| dataset |"))
     assert header.split("|")[2:5] == [" bc-awr ", " vaco ", " vaco-no-q "]

@@ -123,6 +123,7 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
             "steps_per_phase": result.get("steps_per_phase"),
             "eval_every": run_cfg.get("eval_every"),
             "eval_episodes": result.get("eval_episodes", run_cfg.get("eval_episodes")),
+            "final_eval_episodes": result.get("final_eval_episodes"),
         }
         for seed, entry in result.get("per_seed", {}).items():
             if "score" not in entry["final"] or int(seed) in group.seeds:
@@ -301,6 +302,34 @@ def _average_rows(
             cells.append(f"{np.mean([m[1] for m in kept]):.1f}" if kept and complete else "-")
         out.append("| " + " | ".join(cells + [""] * blanks) + " |")
     return out
+
+
+def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """For every dataset and pair of methods: the difference of their mean final scores and
+    twice its standard error over seeds (``sqrt(s_a^2 / n_a + s_b^2 / n_b)``, ddof 1). A pair
+    is decided when the difference exceeds that; with fewer than two seeds it cannot be."""
+    lines = [
+        "Difference of mean final scores, and twice its standard error over seeds (ddof 1); "
+        "`decided` when the difference is larger, so the seeds do not decide the order.",
+        "",
+        "| dataset | pair | difference | 2 x s.e. | decided |",
+        "|---|---|---|---|---|",
+    ]
+    for dataset in sorted({d for d, _ in groups}):
+        labels = sorted((lab for d, lab in groups if d == dataset), key=_label_order)
+        for i, a in enumerate(labels):
+            for b in labels[i + 1 :]:
+                fa, fb = groups[(dataset, a)].finals, groups[(dataset, b)].finals
+                if not fa or not fb:
+                    continue
+                diff = float(np.mean(fa) - np.mean(fb))
+                if min(len(fa), len(fb)) < 2:
+                    lines.append(f"| {dataset} | {a} - {b} | {diff:+.1f} | | n < 2 |")
+                    continue
+                se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
+                verdict = "yes" if abs(diff) > 2 * se else "no"
+                lines.append(f"| {dataset} | {a} - {b} | {diff:+.1f} | {2 * se:.1f} | {verdict} |")
+    return lines
 
 
 def _with_n(values: list[float]) -> str:
@@ -517,6 +546,9 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
             "data and budgets.*",
         ]
     lines += ["", *table, ""]
+    lines += ["## Which comparisons the seeds decide", ""]
+    lines += decided_pairs(groups)
+    lines += [""]
     lines += ["## Figure 3: heuristic weightings against VACO", ""]
     lines += percent_difference_figure(
         groups, HEURISTICS, "Figure 3: heuristic weightings vs VACO", out / "figure3.png", extra
