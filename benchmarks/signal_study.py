@@ -89,13 +89,16 @@ def per_row_signals(
     )
     rows = rows[: len(rows) // batch_size * batch_size]
     out: dict[str, Any] = {"rows": rows, "seed": seed, "dataset": run.dataset, "eta": eta}
+    out["batch_size"] = batch_size
     for name, params in policies.items():
         parts = [score(params, jnp.asarray(idx)) for idx in rows.reshape(-1, batch_size)]
         out[name] = {k: np.concatenate([np.asarray(p[k]) for p in parts]) for k in parts[0]}
     return out
 
 
-def judge(values: dict[str, np.ndarray], rows: np.ndarray, dataset: Any) -> dict[str, Any]:
+def judge(
+    values: dict[str, np.ndarray], rows: np.ndarray, dataset: Any, batch_size: int
+) -> dict[str, Any]:
     """Each signal's correlations with the references and the returns, and its AUROC."""
     episode = dataset.episode_ids[rows]
     row_return = dataset.episode_returns[episode]
@@ -116,6 +119,18 @@ def judge(values: dict[str, np.ndarray], rows: np.ndarray, dataset: Any) -> dict
         if expert is not None and expert.any() and (~expert).any():
             entry["auroc_expert"] = auroc(x, expert)
         judged[name] = entry
+    # IQL's AWR weights from the same critic (CORL's beta 3 and clip 100), per batch as IQL
+    # trains on them: how many rows of a batch carry the policy's update
+    awr = np.minimum(np.exp(3.0 * values["advantage"]), 100.0).reshape(-1, batch_size)
+    ess = awr.sum(axis=1) ** 2 / (awr.shape[1] * (awr**2).sum(axis=1))
+    judged["iql_awr_weights"] = {"batch_ess_median": float(np.median(ess))}
+    if expert is not None and expert.any():
+        share = (awr * expert.reshape(awr.shape)).sum() / awr.sum()
+        judged["iql_awr_weights"]["expert_share"] = float(share)
+    for tier in ("medium", "expert"):
+        if tiers is not None and (tiers[rows] == tier).any():
+            a = values["advantage"][tiers[rows] == tier]
+            judged[f"advantage_{tier}"] = {"mean": float(a.mean()), "std": float(a.std())}
     raw, own = values["raw"], values["own"]
     judged["shared_component"] = {
         "pearson_raw_own": pearson(raw, own),
@@ -138,7 +153,10 @@ def study(
         "seed": rows["seed"],
         "rows": len(rows["rows"]),
         "eta": rows["eta"],
-        "at_policy": {name: judge(rows[name], rows["rows"], dataset) for name in ("bc", "init")},
+        "at_policy": {
+            name: judge(rows[name], rows["rows"], dataset, rows["batch_size"])
+            for name in ("bc", "init")
+        },
         "seconds": time.perf_counter() - t0,
     }
 
