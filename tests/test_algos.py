@@ -88,6 +88,15 @@ def test_meta_inputs_select_and_standardise() -> None:
     x = meta_inputs(batch, q, VACOConfig(meta_use_state=False, meta_use_action=False))
     assert x.shape == (4, 1) and float(jnp.mean(x)) == pytest.approx(0.0, abs=1e-6)
     assert float(jnp.std(x)) == pytest.approx(1.0, abs=1e-4)
+    # Q - V joins as one more standardised column, and needs the critic's V
+    with_adv = VACOConfig(meta_use_advantage=True)
+    x = meta_inputs(batch, q, with_adv, jnp.array([0.0, 1.0, 0.0, -1.0]))
+    assert x.shape == (4, 7) and float(jnp.std(x[:, -1])) == pytest.approx(1.0, abs=1e-4)
+    with pytest.raises(VacoError, match="needs the critic's V"):
+        meta_inputs(batch, q, with_adv)
+    algo = make_algorithm("vaco", 3, 2, {"hidden": "8", "meta_use_advantage": "true"})
+    state = algo.init(jax.random.PRNGKey(0))
+    assert algo.weights_for(state, batch).shape == (4,)
 
 
 def _hyper_problem(
