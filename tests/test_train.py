@@ -319,8 +319,13 @@ def test_eval_reuses_the_stored_preprocessing(
     assert main(["eval", str(out), "--json"]) == 0
     evaluated = json.loads(capsys.readouterr().out)
     result = json.loads((out / "result.json").read_text())
+    once = {"evaluations": 1}  # vaco eval evaluates once: its last-three mean is that one
     assert evaluated["per_seed"] == {
-        s: {"final": {**e["final"], "step": -1}, "best": {**e["final"], "step": -1}}
+        s: {
+            "final": {**e["final"], "step": -1},
+            "best": {**e["final"], "step": -1},
+            "last3": {**once, "return": e["final"]["return"], "score": e["final"]["score"]},
+        }
         for s, e in result["per_seed"].items()
     }
 
