@@ -171,3 +171,23 @@ def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_pat
     assert main(["report", str(root), "--out", str(tmp_path / "out")]) == 0
     text = (tmp_path / "out" / "report.md").read_text()
     assert text.count("no checkpoint here") == 2  # the two VACO seeds
+
+
+def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
+    from vaco.report import Group, evaluation_noise
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "result.json").write_text(json.dumps({"reference_scores": [0.0, 200.0]}))
+    evals = [(10, 40.0, 20.0), (20, 60.0, 40.0), (30, 50.0, 60.0), (40, 80.0, 0.0)]
+    (run / "metrics.jsonl").write_text(
+        "".join(
+            json.dumps({"step": s, "seed": 0, "eval/score": sc, "eval/return_std": sd}) + "\n"
+            for s, sc, sd in evals
+        )
+    )
+    group = Group("d", "bc", "bc", runs=[run], budget={"eval_episodes": 4})
+    row = evaluation_noise({("d", "bc"): group})[-1]
+    # s.e. in score points: return std * (100 / 200) / sqrt(4), median of the periodic ones
+    within = np.median([sd * 0.5 / 2 for _, _, sd in evals[:-1]])
+    assert row == f"| d | bc | {within:.1f} | {np.std([60.0, 50.0, 80.0]):.1f} |"

@@ -475,6 +475,32 @@ def weight_studies(groups: dict[tuple[str, str], Group], out: Path) -> list[str]
     return lines if found else ["No VACO runs on mixed-quality data."]
 
 
+def evaluation_noise(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """Where a score's noise comes from: the standard error of one evaluation's mean over its
+    episodes, against the spread of a seed's last three evaluation scores (the policy
+    changing between checkpoints), both in score points, medians over seeds."""
+    lines = [
+        "| dataset | method | one evaluation: s.e. of its mean | a seed's last three evaluations: std |",
+        "|---|---|---|---|",
+    ]
+    for key in sorted(groups):
+        within, between = [], []
+        for run in groups[key].runs:
+            ref = json.loads((run / "result.json").read_text(encoding="utf-8"))["reference_scores"]
+            rows = [r for r in read_metrics(run / "metrics.jsonl") if "eval/score" in r]
+            if ref is None or len(rows) < 2:
+                continue
+            per_point = 100.0 / (ref[1] - ref[0])
+            n = groups[key].budget.get("eval_episodes") or 1
+            within += [r["eval/return_std"] * per_point / np.sqrt(n) for r in rows[:-1]]
+            between.append(float(np.std([r["eval/score"] for r in rows[-3:]])))
+        if within and between:
+            lines.append(
+                f"| {key[0]} | {key[1]} | {np.median(within):.1f} | {np.median(between):.1f} |"
+            )
+    return lines
+
+
 def wall_times(groups: dict[tuple[str, str], Group]) -> list[str]:
     """Appendix B: training time per algorithm (per seed, evaluation excluded)."""
     by_algo: dict[str, list[tuple[float, int]]] = defaultdict(list)
@@ -548,6 +574,16 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
     lines += ["", *table, ""]
     lines += ["## Which comparisons the seeds decide", ""]
     lines += decided_pairs(groups)
+    lines += ["", "## Where the noise is: one evaluation against the policy's changes", ""]
+    lines += [
+        "Standard error of one periodic evaluation's mean over its episodes, and the standard "
+        "deviation of a seed's last three evaluation scores (10k updates apart in the grids), "
+        "in score points (medians over seeds). When the second is much larger, the policy "
+        "itself changes between checkpoints: more evaluation episodes do not steady the score; "
+        "more seeds, or more updates, do.",
+        "",
+    ]
+    lines += evaluation_noise(groups)
     lines += [""]
     lines += ["## Figure 3: heuristic weightings against VACO", ""]
     lines += percent_difference_figure(
