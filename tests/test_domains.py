@@ -267,3 +267,17 @@ def test_missing_robotics_extra_is_one_clear_line(monkeypatch: pytest.MonkeyPatc
     monkeypatch.setattr(gym, "registry", {})
     with pytest.raises(VacoError, match=r"pip install 'vaco\[robotics\]'"):
         make_env("AntMaze_UMaze-v4")
+
+
+def test_maze_envs_leave_no_model_files_behind() -> None:
+    """gymnasium-robotics writes every maze env's model to a new ant_maze*.xml in the temp
+    folder; vaco removes it once the env is built (the suite used to leave 28 behind)."""
+    import tempfile
+
+    folder = Path(tempfile.gettempdir())
+    before = set(folder.glob("ant_maze*.xml"))
+    env = make_env("AntMaze_UMaze-v5")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    env.close()
+    assert set(folder.glob("ant_maze*.xml")) <= before

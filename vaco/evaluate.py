@@ -13,8 +13,10 @@ gymnasium-robotics, the ``vaco[robotics]`` extra.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import json
+import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
@@ -44,10 +46,21 @@ def _register_robotics(env_id: str) -> None:
     gym.register_envs(gymnasium_robotics)
 
 
+def _remove_maze_model_file(env: gym.Env[Any, Any]) -> None:
+    """gymnasium-robotics writes each maze env's MuJoCo model to a new ``ant_maze*.xml`` in
+    the temp folder and never removes it; the model is loaded by then, so vaco does."""
+    path = getattr(env.unwrapped, "tmp_xml_file_path", None)
+    if isinstance(path, str) and os.path.basename(path).startswith("ant_maze"):
+        with contextlib.suppress(OSError):
+            os.remove(path)
+
+
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     _register_robotics(env_id)
     try:
-        return gym.make(env_id, **kwargs)
+        env = gym.make(env_id, **kwargs)
+        _remove_maze_model_file(env)
+        return env
     except ModuleNotFoundError as exc:
         raise VacoError(
             f"could not make environment '{env_id}': module {exc.name} is missing; {ROBOTICS_HINT}"
