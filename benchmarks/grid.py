@@ -17,7 +17,6 @@ alone. ``vaco report OUT`` renders whatever has finished.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import re
 import subprocess
 import sys
@@ -91,13 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         sweep = SweepConfig.load(args.config)
-        if args.labels:
-            wanted = set(args.labels.split(","))
-            unknown = wanted - {a.label for a in sweep.algos}
-            if unknown:
-                raise VacoError(f"--labels: {sorted(unknown)} are not in {args.config}")
-            algos = tuple(a for a in sweep.algos if a.label in wanted)
-            sweep = dataclasses.replace(sweep, algos=algos)
+        wanted = set(args.labels.split(",")) if args.labels else None
+        unknown = (wanted or set()) - {a.label for a in sweep.algos}
+        if unknown:
+            raise VacoError(f"--labels: {sorted(unknown)} are not in {args.config}")
         if not sweep.out:
             raise VacoError(f"{args.config}: give the grid an `out` folder to commit into")
         record_missing(sweep)
@@ -106,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
             workers=args.workers,
             progress_bar=False,
             on_done=commit_cell if args.commit else None,
+            labels=wanted,
         )
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)

@@ -119,3 +119,16 @@ def test_every_shipped_sweep_config_loads() -> None:
     assert len(configs) >= 7
     for path in configs:
         assert SweepConfig.load(path).cells(), path.name
+
+
+def test_a_sweep_restricted_to_some_labels_keeps_the_whole_grid(tmp_path: Path) -> None:
+    """benchmarks/grid.py --labels: only those cells run, sweep.yaml stays the whole grid,
+    and the next run skips what is done."""
+    sweep = SweepConfig.from_dict({**GRID, "run": {**GRID["run"], "steps": 50, "eval_every": 0}})
+    report = run_sweep(sweep, tmp_path, progress_bar=False, log=print, labels={"bc"})
+    assert report["done"] == ["projectile/bc/seed0"] and not report["failed"]
+    assert not (tmp_path / "projectile" / "vaco-r5" / "seed0" / "result.json").exists()
+    stored = yaml.safe_load((tmp_path / "sweep.yaml").read_text())
+    assert [a["label"] for a in stored["algos"]] == ["bc", "vaco-r5"]
+    again = run_sweep(sweep, tmp_path, progress_bar=False, log=print, labels={"bc"})
+    assert again["done"] == []
