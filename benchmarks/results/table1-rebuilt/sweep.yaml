@@ -9,6 +9,15 @@ datasets:
 - spec: datasets/Walker2d-v5-medium-replay.hdf5
   env: null
 algos:
+- label: bc
+  algo: bc
+  options: {}
+- label: td3bc
+  algo: td3bc
+  options: {}
+- label: iql
+  algo: iql
+  options: {}
 - label: vaco
   algo: vaco
   options: {}
