@@ -27,7 +27,7 @@ import numpy as np
 from benchmarks.common import write_result
 from vaco.analysis.scoring import auroc
 from vaco.analysis.signal import SIGNALS, batch_signals
-from vaco.analysis.weights import pearson
+from vaco.analysis.weights import pearson, seed_state
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
@@ -35,15 +35,6 @@ from vaco.run import load_run
 
 JUDGED = (*SIGNALS, "q", "v", "advantage")
 """Everything scored: the signals, and the critic's own values beside them."""
-
-
-def _seed_state(stored: Any, seed: int | None) -> tuple[Any, int]:
-    seeds = stored.run.seeds
-    seed = seeds[0] if seed is None else seed
-    if seed not in seeds:
-        raise VacoError(f"{stored.dir.root}: seed {seed} is not in this run (seeds {seeds})")
-    i = seeds.index(seed)
-    return jax.tree_util.tree_map(lambda x: x[i], stored.carry.state), seed
 
 
 def per_row_signals(
@@ -60,8 +51,8 @@ def per_row_signals(
         policy_run.run.prep.obs_mean, run.prep.obs_mean
     ):
         raise VacoError(f"{policy_dir} trained on other data than {critic_dir}")
-    critic_state, seed = _seed_state(critic_run, seed)
-    policy_state, _ = _seed_state(policy_run, seed)
+    critic_state, seed = seed_state(critic_run, seed)
+    policy_state, _ = seed_state(policy_run, seed)
     algo, batch_size = run.algo, run.config.batch_size
     data = device_arrays(run.prep.apply(run.dataset))
     q_params, v_params = critic_state.critic.q.params, critic_state.critic.v.params

@@ -253,11 +253,28 @@ def outer_objective(problem: OuterProblem, params: Any) -> jax.Array:
     return -jnp.mean(q) / problem.q_scale
 
 
+def action_gradient(
+    q_fn: Callable[[jax.Array, jax.Array], jax.Array], obs: jax.Array, actions: jax.Array
+) -> jax.Array:
+    """``grad_a Q(s, a)`` of every row, at that row's ``actions``."""
+    return jax.grad(lambda a: jnp.sum(q_fn(obs, a)))(actions)
+
+
+def first_order_advantage(
+    q_fn: Callable[[jax.Array, jax.Array], jax.Array],
+    obs: jax.Array,
+    actions: jax.Array,
+    pi: jax.Array,
+) -> jax.Array:
+    """``(a - pi(s)) . grad_a Q(s, pi(s))``: each sample's action over the policy's, to first
+    order (what the one-step hypergradient rewards with an identity kernel)."""
+    return jnp.sum((actions - pi) * action_gradient(q_fn, obs, pi), axis=-1)
+
+
 def batch_mean_action_gradient(problem: OuterProblem, params: Any) -> jax.Array:
     """``mean_j grad_a Q(s_j, pi(s_j + noise))`` at ``params``, with no gradient."""
     actions = problem.policy_apply(params, problem.noisy_obs)
-    obs = problem.batch.observations
-    grad_a = jax.grad(lambda a: jnp.sum(problem.q_fn(obs, a)))(actions)
+    grad_a = action_gradient(problem.q_fn, problem.batch.observations, actions)
     return jax.lax.stop_gradient(jnp.mean(grad_a, axis=0))
 
 
@@ -314,8 +331,7 @@ def hypergradient_local(
     weights, weight_vjp = jax.vjp(p.weight_fn, meta_params)
     inner = inner_gradient(p.policy_apply, policy_params, p.batch, weights)
     obs, actions = p.batch.observations, p.batch.actions
-    grad_a = jax.grad(lambda a: jnp.sum(p.q_fn(obs, a)))(inner.pred)
-    advantage = jnp.sum((actions - inner.pred) * grad_a, axis=-1) / p.q_scale
+    advantage = first_order_advantage(p.q_fn, obs, actions, inner.pred) / p.q_scale
     batch = weights.shape[0]
     (grad_alpha,) = weight_vjp(-(2.0 * p.eta / batch**2) * advantage)
     value = outer_objective(p, sgd_step(policy_params, inner.grads, p.eta))
@@ -392,7 +408,8 @@ class VACO(ValueAndPolicy):
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
-        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg, self.advantage(state, batch)))
+        advantage = self.advantage(state, batch, q_data)
+        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg, advantage))
         sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
@@ -464,16 +481,16 @@ class VACO(ValueAndPolicy):
             Phase("bilevel", steps, bilevel),
         ]
 
-    def advantage(self, state: VACOState, batch: Batch) -> jax.Array | None:
-        """``Q(s, a) - V(s)`` of the frozen critic when the meta network reads it, else None."""
+    def advantage(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array | None:
+        """``q - V(s)`` (``q`` the frozen critic's Q of the batch) when the meta network reads
+        it, else None."""
         if not self.config.meta_use_advantage:
             return None
-        critic = jax.lax.stop_gradient(state.critic)
-        q = self.value.min_q(critic.q.params, batch.observations, batch.actions)
-        return q - self.value.value.apply(critic.v.params, batch.observations)
+        v_params = jax.lax.stop_gradient(state.critic.v.params)
+        return q - self.value.value.apply(v_params, batch.observations)
 
     def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        inputs = meta_inputs(batch, q, self.config, self.advantage(state, batch))
+        inputs = meta_inputs(batch, q, self.config, self.advantage(state, batch, q))
         return self.weight_fn(inputs)(state.meta.params)

@@ -32,6 +32,7 @@ import jax
 import jax.numpy as jnp
 
 from vaco.algos.bc import per_sample_bc_losses
+from vaco.algos.vaco import action_gradient
 
 SIGNALS = ("raw", "own", "centered", "cosine", "l2rw", "local")
 """The per-sample hypergradient preferences `batch_signals` computes."""
@@ -64,7 +65,7 @@ def batch_signals(
         lambda p, g: p - eta * g, policy_params, jax.grad(bc_loss)(policy_params)
     )
     pi = policy_apply(policy_params, obs)
-    grad_a = jax.grad(lambda a: jnp.sum(q_fn(obs, a)))(pi)
+    grad_a = action_gradient(q_fn, obs, pi)
     g_bar = jax.lax.stop_gradient(jnp.mean(grad_a, axis=0))  # as VACO's meta_signal="centered"
 
     def outer(params: Any, centered: bool) -> jax.Array:

@@ -16,7 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from vaco.algos.vaco import VACO
+from vaco.algos.vaco import VACO, first_order_advantage
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
 from vaco.diagnostics import weight_shares
@@ -57,8 +57,8 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
         q = algo.value.min_q(q_params, batch.observations, batch.actions)
         v = algo.value.value.apply(state.critic.v.params, batch.observations)
         pi = algo.act(state, batch.observations)
-        grad_a = jax.grad(lambda a: jnp.sum(algo.value.min_q(q_params, batch.observations, a)))(pi)
-        first = jnp.sum((batch.actions - pi) * grad_a, axis=-1)
+        q_fn = lambda o, a: algo.value.min_q(q_params, o, a)  # noqa: E731
+        first = first_order_advantage(q_fn, batch.observations, batch.actions, pi)
         return algo.weights_for(state, batch), q, v, first
 
     size = min(batch_size, n)
@@ -80,11 +80,19 @@ def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tupl
         raise VacoError(
             f"{out}: a {run.run.algo} run has no meta network; weights exist only for vaco*"
         )
-    seed = run.seeds[0] if seed is None else seed
-    if seed not in run.seeds:
-        raise VacoError(f"seed {seed} is not in this run (seeds {run.seeds})")
-    i = run.seeds.index(seed)
-    return run, jax.tree_util.tree_map(lambda x: x[i], stored.carry.state), seed
+    state, seed = seed_state(stored, seed)
+    return run, state, seed
+
+
+def seed_state(stored: Any, seed: int | None = None) -> tuple[Any, int]:
+    """(state, seed) of one seed of a stored run (`vaco.run.load_run`; its first unless
+    ``seed``): the seeds' stacked state indexed at that seed."""
+    seeds = stored.run.seeds
+    seed = seeds[0] if seed is None else seed
+    if seed not in seeds:
+        raise VacoError(f"seed {seed} is not in this run (seeds {seeds})")
+    i = seeds.index(seed)
+    return jax.tree_util.tree_map(lambda x: x[i], stored.carry.state), seed
 
 
 def study_run(out: str | os.PathLike[str], seed: int | None = None) -> dict[str, Any]:
