@@ -40,7 +40,7 @@ def zoo_name(path: Path) -> str | None:
 
 def record_missing(sweep: SweepConfig) -> None:
     """Record each missing dataset of ``sweep`` that names a zoo tier (ENV-vN-TIER.hdf5)."""
-    from vaco.cli import _print_behaviour, _print_check
+    from vaco.cli import print_recorded
     from vaco.data import write_hdf5, zoo
 
     for entry in sweep.datasets:
@@ -54,9 +54,8 @@ def record_missing(sweep: SweepConfig) -> None:
         t0 = time.perf_counter()
         dataset = zoo.rebuild(*parsed)
         write_hdf5(dataset, path)
-        print(f"recorded {path} ({name}) in {time.perf_counter() - t0:.0f} s", flush=True)
-        _print_behaviour(dataset)
-        _print_check(dataset)
+        print(f"recorded {name} in {time.perf_counter() - t0:.0f} s", flush=True)
+        print_recorded(path, dataset)
 
 
 def commit_cell(cell: Cell, directory: Path, tries: int = 5) -> None:

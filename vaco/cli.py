@@ -398,14 +398,20 @@ class Record:
                 from vaco.data.minari_io import minari_id, write_minari
 
                 print(f"Minari dataset {write_minari(dataset, minari_id(env_id, tier))}")
-            s = dataset.summary()
-            print(
-                f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, return mean "
-                f"{s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
-            )
-            _print_behaviour(dataset)
-            _print_check(dataset)
+            print_recorded(path, dataset)
         return 0
+
+
+def print_recorded(path: Path, dataset: Any) -> None:
+    """What `vaco data record` prints of a tier it wrote: its size and mean return, its
+    behaviours' returns and the sanity checks."""
+    s = dataset.summary()
+    print(
+        f"{path}: {s['transitions']} transitions, {s['episodes']} episodes, return mean "
+        f"{s['return_mean']:.2f}, ref_min {s['ref_min_score']}, ref_max {s['ref_max_score']}"
+    )
+    _print_behaviour(dataset)
+    _print_check(dataset)
 
 
 def _print_behaviour(dataset: Any) -> None:
