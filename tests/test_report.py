@@ -178,7 +178,6 @@ def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
 
     run = tmp_path / "run"
     run.mkdir()
-    (run / "result.json").write_text(json.dumps({"reference_scores": [0.0, 200.0]}))
     evals = [(10, 40.0, 20.0), (20, 60.0, 40.0), (30, 50.0, 60.0), (40, 80.0, 0.0)]
     (run / "metrics.jsonl").write_text(
         "".join(
@@ -187,6 +186,7 @@ def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
         )
     )
     group = Group("d", "bc", "bc", runs=[run], budget={"eval_episodes": 4})
+    group.references.append([0.0, 200.0])
     row = evaluation_noise({("d", "bc"): group})[-1]
     # s.e. in score points: return std * (100 / 200) / sqrt(4), median of the periodic ones
     within = np.median([sd * 0.5 / 2 for _, _, sd in evals[:-1]])

@@ -100,6 +100,8 @@ class Group:
     train_time: list[float] = field(default_factory=list)
     updates: list[int] = field(default_factory=list)
     stamps: set[tuple[str, str]] = field(default_factory=set)
+    references: list[list[float] | None] = field(default_factory=list)
+    """Each run's reference scores (result.json), in the order of ``runs``."""
 
 
 def collect(root: Path) -> dict[tuple[str, str], Group]:
@@ -136,6 +138,7 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
             if "success" in entry["final"]:
                 group.successes.append(entry["final"]["success"])
         group.runs.append(run)
+        group.references.append(result.get("reference_scores"))
         group.train_time.append(result["train_time_s"] / max(len(result["seeds"]), 1))
         group.updates.append(result["updates"])
         group.stamps.add((result.get("commit", "unknown"), result.get("machine", "unknown")))
@@ -485,8 +488,7 @@ def evaluation_noise(groups: dict[tuple[str, str], Group]) -> list[str]:
     ]
     for key in sorted(groups):
         within, between = [], []
-        for run in groups[key].runs:
-            ref = json.loads((run / "result.json").read_text(encoding="utf-8"))["reference_scores"]
+        for run, ref in zip(groups[key].runs, groups[key].references, strict=True):
             rows = [r for r in read_metrics(run / "metrics.jsonl") if "eval/score" in r]
             if ref is None or len(rows) < 2:
                 continue
