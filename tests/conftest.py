@@ -61,3 +61,67 @@ def d4rl_file(tmp_path: Path) -> Path:
     path = tmp_path / "hopper_medium-v2.hdf5"
     write_d4rl_file(path, [4, 3, 5], timeout_eps={1})
     return path
+
+
+def blob_episode(
+    rng: np.random.Generator, rows: int, size: int, act_dim: int = 2
+) -> dict[str, np.ndarray]:
+    """One episode in V-D4RL's row convention (row t: frame t and the action and reward that
+    led to it; row 0's action is zero), its frames (rows, size, size, 3) uint8 showing a blob
+    at the state, which the actions push towards the centre: actions are a function of what
+    the frames show."""
+    pos = rng.uniform(0.2, 0.8, 2)
+    ys, xs = np.mgrid[0:size, 0:size] / size
+    images, actions, rewards = [], [np.zeros(act_dim)], [0.0]
+    for t in range(rows):
+        blob = np.exp(-((xs - pos[0]) ** 2 + (ys - pos[1]) ** 2) / 0.01)
+        images.append(np.stack([blob * 255, blob * 128, (1 - blob) * 64], -1).astype(np.uint8))
+        if t < rows - 1:
+            a = np.clip(np.resize(2.0 * (0.5 - pos), act_dim) + rng.normal(0, 0.05, act_dim), -1, 1)
+            pos = np.clip(pos + 0.05 * a[:2] + rng.normal(0, 0.01, 2), 0.05, 0.95)
+            actions.append(a)
+            rewards.append(1.0 - float(np.abs(pos - 0.5).sum()))
+    return {
+        "image": np.stack(images),
+        "action": np.asarray(actions, np.float32),
+        "reward": np.asarray(rewards, np.float32),
+        "discount": np.ones(rows, np.float32),
+    }
+
+
+def write_vd4rl_npz(folder: Path, episodes: list[dict[str, np.ndarray]]) -> list[Path]:
+    """V-D4RL's 64px layout, as its DreamerV2 replay saves episodes: one savez_compressed
+    file per episode named TIMESTAMP-UUID-LENGTH.npz (LENGTH = rows - 1), keys image, action,
+    reward, discount, is_first, is_last, is_terminal."""
+    import uuid
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i, ep in enumerate(episodes):
+        rows = len(ep["action"])
+        flags = {
+            "is_first": np.arange(rows) == 0,
+            "is_last": np.arange(rows) == rows - 1,
+            "is_terminal": np.zeros(rows, bool),
+        }
+        path = folder / f"20220601T1200{i:02d}-{uuid.uuid4().hex}-{rows - 1}.npz"
+        np.savez_compressed(path, **ep, **flags)
+        paths.append(path)
+    return paths
+
+
+def write_vd4rl_hdf5(path: Path, episodes: list[dict[str, np.ndarray]]) -> Path:
+    """One of V-D4RL's 84px shards, as its npz_to_hdf5 script writes them: episodes back to
+    back, observation channels first, step_type 0/1/2, every array gzip-compressed."""
+    out = {
+        "action": np.concatenate([e["action"] for e in episodes]),
+        "discount": np.concatenate([e["discount"] for e in episodes]),
+        "observation": np.concatenate([e["image"].transpose(0, 3, 1, 2) for e in episodes]),
+        "reward": np.concatenate([e["reward"] for e in episodes]),
+        "step_type": np.concatenate([np.r_[0, np.ones(len(e["action"]) - 2), 2] for e in episodes]),
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(path, "w") as f:
+        for key, value in out.items():
+            f.create_dataset(key, data=value, compression="gzip")
+    return path

@@ -252,7 +252,8 @@ class Info:
     """Summarise a dataset."""
 
     spec: tyro.conf.Positional[str]
-    """An hdf5 path, a Minari id, or a built-in name (projectile)."""
+    """An hdf5 path, a V-D4RL folder (main/TASK/TIER/84px or 64px), a Minari id, or a
+    built-in name (projectile)."""
     json: Flag = False
     """Print one JSON object."""
     no_download: Flag = False
@@ -262,9 +263,10 @@ class Info:
     predictable from observations)."""
 
     def main(self) -> int:
-        from vaco.data import load_dataset, reference_scores
+        from vaco.data import reference_scores
+        from vaco.data.sources import load_any
 
-        dataset = load_dataset(self.spec, download=not self.no_download)
+        dataset = load_any(self.spec, download=not self.no_download)
         summary = dataset.summary()
         ref = reference_scores(dataset.info)
         if ref is not None:

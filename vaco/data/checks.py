@@ -6,6 +6,10 @@ that the critic's calibration is measured against.
   actions are predictable from observations (a linear least-squares fit explains part of
   their variance; recorded policies are functions of the state, so R^2 near 0 means the
   rows are shuffled or misaligned).
+- Pixel datasets (`PixelDataset`) get the same three checks in pixel form: consecutive
+  frames of an episode are closer to each other than frames drawn at random (a shuffled or
+  misaligned file is not), rows' frames are distinct, and actions are predictable from
+  average-pooled frame stacks (a linear fit, scored on rows it was not fitted on).
 - `discounted_returns`: ``G_t = r_t + gamma * G_{t+1}`` within each episode.
 """
 
@@ -16,10 +20,16 @@ from typing import Any
 import numpy as np
 
 from vaco.data.dataset import Dataset
+from vaco.data.pixels import PixelDataset
+
+POOLED = 8
+"""Pixel checks read frames average-pooled to POOLED x POOLED per channel."""
 
 
-def sanity_report(dataset: Dataset, max_rows: int = 200_000) -> dict[str, Any]:
+def sanity_report(dataset: Dataset | PixelDataset, max_rows: int = 200_000) -> dict[str, Any]:
     """Continuity, distinctness and action predictability; ``ok`` is True when all pass."""
+    if isinstance(dataset, PixelDataset):
+        return pixel_sanity_report(dataset)
     obs, nxt = dataset.observations, dataset.next_observations
     starts = np.zeros(len(obs), bool)
     starts[dataset.episode_starts] = True
@@ -43,6 +53,57 @@ def sanity_report(dataset: Dataset, max_rows: int = 200_000) -> dict[str, Any]:
     }
     report["ok"] = continuity >= 0.999 and distinct >= 0.99 and r2 >= 0.05
     return report
+
+
+def pixel_sanity_report(dataset: PixelDataset, max_rows: int = 20_000) -> dict[str, Any]:
+    """The checks of `sanity_report` for frames (see the module docstring), on at most
+    ``max_rows`` rows spread over the dataset."""
+    rng = np.random.default_rng(0)
+    n = dataset.n_transitions
+    rows = np.sort(rng.choice(n, size=min(n, max_rows), replace=False))
+    frames = dataset.frames
+    now = frames[dataset.frame_index[rows]].astype(np.float32)
+    nxt = frames[dataset.frame_index[rows] + 1].astype(np.float32)
+    other = frames[rng.integers(0, len(frames), len(rows))].astype(np.float32)
+    adjacent = float(np.abs(nxt - now).mean())
+    random_pair = float(np.abs(other - now).mean()) + 1e-12
+    coherence = 1.0 - adjacent / random_pair
+    flat = dataset.frames[dataset.frame_index[rows]].reshape(len(rows), -1)
+    distinct = len({row.tobytes() for row in flat}) / len(rows)
+    x = _pooled(dataset.observations(rows))
+    y = dataset.actions[rows].astype(np.float64)
+    r2 = _held_out_r2(x, y, rng)
+    report = {
+        "transitions": n,
+        "episodes": dataset.n_episodes,
+        "frame_coherence": coherence,
+        "distinct_obs_fraction": float(distinct),
+        "action_r2_linear": r2,
+    }
+    report["ok"] = coherence >= 0.3 and distinct >= 0.99 and r2 >= 0.05
+    return report
+
+
+def _pooled(obs: np.ndarray) -> np.ndarray:
+    """(N, C, H, W) uint8 -> (N, C * POOLED**2) float64 block means (edges cropped)."""
+    n, c, h, w = obs.shape
+    bh, bw = h // POOLED, w // POOLED
+    crop = obs[:, :, : bh * POOLED, : bw * POOLED].astype(np.float64) / 255.0
+    return crop.reshape(n, c, POOLED, bh, POOLED, bw).mean(axis=(3, 5)).reshape(n, -1)
+
+
+def _held_out_r2(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> float:
+    """R^2 of a ridge fit on a random half of the rows, scored on the other half."""
+    order = rng.permutation(len(x))
+    fit, test = order[: len(x) // 2], order[len(x) // 2 :]
+    mean = x[fit].mean(axis=0)
+    xf = np.concatenate([x[fit] - mean, np.ones((len(fit), 1))], axis=1)
+    xt = np.concatenate([x[test] - mean, np.ones((len(test), 1))], axis=1)
+    gram = xf.T @ xf + 1e-3 * len(fit) * np.eye(xf.shape[1])
+    coef = np.linalg.solve(gram, xf.T @ y[fit])
+    residual = ((y[test] - xt @ coef) ** 2).sum(axis=0)
+    total = ((y[test] - y[test].mean(axis=0)) ** 2).sum(axis=0) + 1e-12
+    return float(np.mean(1.0 - residual / total))
 
 
 def discounted_returns(

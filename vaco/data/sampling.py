@@ -5,6 +5,8 @@
 replay buffer and recording all use these names. The whole dataset lives on the device as a
 `Batch` of arrays; `sample_batch` draws indices
 uniformly with replacement from a key, so it can run inside `lax.scan` and under `vmap`.
+A pixel dataset lives on the device as `PixelArrays` (each frame once); `sample_pixel_batch`
+gathers its frame stacks by index into the same `Batch`.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import jax
 import jax.numpy as jnp
 
 from vaco.data.dataset import Dataset
+from vaco.data.pixels import PixelDataset, stack_indices
 
 
 class Batch(NamedTuple):
@@ -42,3 +45,49 @@ def sample_batch(data: Batch, key: jax.Array, batch_size: int) -> Batch:
     n = data.rewards.shape[0]
     idx = jax.random.randint(key, (batch_size,), 0, n)
     return Batch(*(x[idx] for x in data))
+
+
+class PixelArrays(NamedTuple):
+    """A `PixelDataset` on the device: its frames once, and each transition's frame indices.
+    `sample_pixel_batch` builds the stacks of a minibatch from them by index."""
+
+    frames: jax.Array
+    """(F, C, H, W) uint8."""
+    actions: jax.Array
+    rewards: jax.Array
+    terminals: jax.Array
+    frame_index: jax.Array
+    first_frame: jax.Array
+
+
+def pixel_device_arrays(dataset: PixelDataset) -> PixelArrays:
+    """The dataset on the device, frames as uint8 (a 100k-transition 84px dataset is ~2.1 GB)."""
+    return PixelArrays(
+        frames=jnp.asarray(dataset.frames),
+        actions=jnp.asarray(dataset.actions),
+        rewards=jnp.asarray(dataset.rewards),
+        terminals=jnp.asarray(dataset.terminals),
+        frame_index=jnp.asarray(dataset.frame_index),
+        first_frame=jnp.asarray(dataset.first_frame),
+    )
+
+
+def sample_pixel_batch(data: PixelArrays, key: jax.Array, batch_size: int, stack: int) -> Batch:
+    """A minibatch whose observations are (B, C * stack, H, W) uint8 stacks gathered from the
+    frames by index (the next observation's newest frame is the next one), inside compiled
+    code: no stacked copy of the dataset exists anywhere."""
+    n = data.rewards.shape[0]
+    idx = jax.random.randint(key, (batch_size,), 0, n)
+    newest, first = data.frame_index[idx], data.first_frame[idx]
+    _, c, h, w = data.frames.shape
+
+    def stacks(frame: jax.Array) -> jax.Array:
+        return data.frames[stack_indices(frame, first, stack, jnp)].reshape(-1, c * stack, h, w)
+
+    return Batch(
+        observations=stacks(newest),
+        actions=data.actions[idx],
+        rewards=data.rewards[idx],
+        next_observations=stacks(newest + 1),
+        terminals=data.terminals[idx],
+    )

@@ -1,4 +1,5 @@
-"""Resolve a dataset SPEC (an hdf5 path, a built-in name or a Minari id) to a `Dataset`."""
+"""Resolve a dataset SPEC (an hdf5 path, a V-D4RL folder, a built-in name or a Minari id)
+to a `Dataset` (or a `PixelDataset`, for pixels)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ import numpy as np
 from vaco.data.d4rl import read_hdf5
 from vaco.data.dataset import Dataset, DatasetInfo
 from vaco.data.minari_io import is_local_minari_id, read_minari
+from vaco.data.pixels import PixelDataset
+from vaco.data.vd4rl import is_vd4rl, read_vd4rl
 from vaco.envs import projectile
 from vaco.errors import VacoError
 
@@ -61,10 +64,24 @@ BUILTIN_DATASETS: dict[str, Callable[[], Dataset]] = {
 
 def load_dataset(spec: str, download: bool = True, env: str | None = None) -> Dataset:
     """Load ``spec``: a built-in name, a path to a D4RL-layout hdf5 file, or a Minari id.
-    ``env``, the evaluation env a run names, also tells the readers the domain."""
+    ``env``, the evaluation env a run names, also tells the readers the domain. A pixel
+    dataset is refused here (the state-based algorithms cannot read it): see `load_any`."""
+    dataset = load_any(spec, download, env)
+    if isinstance(dataset, PixelDataset):
+        raise VacoError(
+            f"{spec}: a pixel dataset (V-D4RL); vaco's algorithms train on state vectors only "
+            "so far: `vaco data info` reads it, training from pixels is not available yet"
+        )
+    return dataset
+
+
+def load_any(spec: str, download: bool = True, env: str | None = None) -> Dataset | PixelDataset:
+    """`load_dataset`, and also a V-D4RL folder (``main/TASK/TIER/84px`` or ``64px``)."""
     if spec in BUILTIN_DATASETS:
         return BUILTIN_DATASETS[spec]()
     path = Path(spec)
+    if is_vd4rl(path):
+        return read_vd4rl(path)
     if path.exists() or path.suffix in (".hdf5", ".h5"):
         return read_hdf5(path, env)
     if is_local_minari_id(spec):
