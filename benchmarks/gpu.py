@@ -7,7 +7,9 @@ synthetic data), it measures:
 - the wall time of ``--updates`` VACO updates (value phase, then bi-level phase, half each,
   as Algorithm 1 runs them) for 1 and for 5 seeds, in compiled chunks of ``--chunk``;
 - the time of 10 and 100 Hopper-v5 evaluation episodes of 1000 steps (the policy batched
-  over all episodes, one call per step).
+  over all episodes, one call per step);
+- updates/s of BC, DrQ+BC, IQL and VACO on batch-256 stacks of 84px frames, and the share
+  of a DrQ+BC update spent in DrQ's encoder (`benchmarks.pixels.pixel_update_rates`).
 
     python -m benchmarks.gpu                      # on the GPU: 1M VACO updates, 10/100 episodes
     python -m benchmarks.gpu --tiny               # seconds on a CPU (the test suite runs this)
@@ -121,6 +123,15 @@ def main(argv: list[str] | None = None) -> Path:
             f"{e['episodes']} evaluation episodes of {e['steps_per_episode']} steps: {e['seconds']:.2f} s",
             flush=True,
         )
+    from benchmarks.pixels import pixel_update_rates
+
+    pixels = (
+        pixel_update_rates(24, 16, 2, 1, ("bc",))
+        if args.tiny
+        else pixel_update_rates(84, 256, 20, 5)
+    )
+    for name, rate in pixels["updates_per_s"].items():
+        print(f"pixels {name:<14} {rate:9.2f} upd/s ({pixels['image_size']}px)", flush=True)
     report = {
         "backend": jax.default_backend(),
         "devices": [str(d) for d in jax.devices()],
@@ -128,6 +139,7 @@ def main(argv: list[str] | None = None) -> Path:
         "updates_per_s": rows,
         "vaco_runs": runs,
         "evaluation": evals,
+        "pixels": pixels,
     }
     return write_result(f"gpu-{machine_id()}", report, args.out)
 

@@ -25,6 +25,7 @@ import pytest
         "physics",
         "grid",
         "signal_study",
+        "pixels",
     ],
 )
 def test_benchmark_modules_import(name: str) -> None:
@@ -41,6 +42,23 @@ def test_gpu_benchmark_runs_tiny_on_cpu(tmp_path: Path) -> None:
     assert all(r["updates_per_s_per_seed"] > 0 for r in report["updates_per_s"])
     assert [(r["seeds"], r["updates"]) for r in report["vaco_runs"]] == [(2, 40)]
     assert report["evaluation"][0]["episodes"] == 2
+    assert report["pixels"]["updates_per_s"]["bc"] > 0
+
+
+def test_pixels_benchmark_runs_tiny(tmp_path: Path) -> None:
+    from benchmarks import pixels
+
+    argv = ["--transitions", "1000", "--size", "24", "--batch", "16", "--updates", "2"]
+    argv += ["--speed-reps", "1", "--speed-algos", "bc,td3bc", "--reps", "2"]
+    pixels.main([*argv, "--out", str(tmp_path / "p.json")])
+    report = json.loads((tmp_path / "p.json").read_text())
+    assert report["transitions"] == 1000 and report["frames_mb"] > 0
+    # read in place: the process grew by the frames, not by stacked copies of them
+    grown = report["rss_after_read_mb"] - report["rss_before_read_mb"]
+    assert grown < report["stacked_copies_would_need_mb"]
+    rates = report["speed"]["updates_per_s"]
+    assert set(rates) == {"bc", "td3bc", "encoder only"} and min(rates.values()) > 0
+    assert report["speed"]["encoder_share_drqbc"] > 0
 
 
 def test_domains_benchmark_runs_tiny(tmp_path: Path) -> None:

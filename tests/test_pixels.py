@@ -122,9 +122,9 @@ def test_data_info_on_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert info["tier"] == "expert" and info["ref_max_score"] == 1000.0
     assert {"check_frame_coherence", "check_action_r2_linear", "check_ok"} <= set(info)
     assert isinstance(load_any(str(folder)), PixelDataset)
-    # the state-based algorithms refuse it in one line
-    assert main(["train", "--dataset", str(folder), "--steps", "2"]) == 2
-    assert "pixel dataset" in capsys.readouterr().err
+    # its 2-dimensional actions do not fit walker-walk's 6: one line, before training
+    assert main(["train", "--dataset", str(folder), "--steps", "2", "--quiet"]) == 2
+    assert "63504/2 but environment vaco/DMCPixels-v0 has 63504/6" in capsys.readouterr().err
 
 
 def truncate(path: Path) -> None:
@@ -165,3 +165,120 @@ def test_broken_files_name_the_file(
     assert main(["data", "info", str(folder)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and broken.name in err and "Traceback" not in err
+
+
+def _renders() -> str | None:
+    """Why a DeepMind Control frame cannot be rendered here, or None when it can."""
+    try:
+        import dm_control  # noqa: F401
+    except ImportError:
+        return "dm_control is not installed (pip install 'vaco[pixels]')"
+    from vaco.envs.dmc import BACKENDS, working_backends
+
+    if not working_backends(("egl",)):
+        return f"no MuJoCo GL backend renders here (tried egl of {', '.join(BACKENDS)})"
+    return None
+
+
+def test_rendered_dmc_step() -> None:
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    from vaco.envs.dmc import PixelEnv
+
+    env = PixelEnv("walker_walk", seed=0)
+    try:
+        first, _ = env.reset(seed=0)
+        obs, reward, terminated, truncated, _ = env.step(np.zeros(env.action_dim))
+    finally:
+        env.close()
+    assert first.shape == obs.shape == (9, 84, 84) and obs.dtype == np.uint8
+    np.testing.assert_array_equal(first[:3], first[6:])  # the first frame, repeated
+    np.testing.assert_array_equal(obs[:6], first[3:])  # the stack moved on by one frame
+    assert 0.0 <= reward <= 2.0 and not terminated and not truncated  # 2 repeats, each <= 1
+    assert obs.std() > 0  # a picture, not a blank buffer
+
+
+def test_pixels_and_robotics_extras_install_together() -> None:
+    """The installed MuJoCo, dm_control and gymnasium-robotics meet both extras' pins (the
+    dev extra installs both, so a conflict between them shows here)."""
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    pins = [Requirement(r) for r in metadata.requires("vaco") or []]
+    wanted = [
+        r
+        for r in pins
+        if r.marker and any(r.marker.evaluate({"extra": e}) for e in ("pixels", "robotics"))
+    ]
+    assert {r.name for r in wanted} >= {"dm-control", "mujoco", "gymnasium-robotics"}
+    for req in wanted:
+        try:
+            installed = metadata.version(req.name)
+        except metadata.PackageNotFoundError:
+            pytest.skip(f"{req.name} is not installed (pip install -e '.[dev]')")
+        assert req.specifier.contains(installed), f"{req.name} {installed} breaks {req}"
+
+
+PIXEL_ALGOS = ("bc", "td3bc", "iql", "vaco")
+TINY_PIXELS = {"hidden": 32, "batch_size": 32, "pixel_filters": 8, "pixel_features": 16}
+LOSSES = {"bc": "bc_loss", "td3bc": "critic_loss", "iql": "critic_loss", "vaco": "critic_loss"}
+
+
+@pytest.fixture(scope="module")
+def recorded_pixels(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A tiny walker-walk tier that vaco records: 24px frames, episodes cut at 40 actions,
+    a fixed policy of the pooled frames (so BC has something to fit) plus noise."""
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    from vaco.data.record_pixels import record_pixel_tier
+
+    weights = np.random.default_rng(0).normal(0, 1, (6, 9 * 16))
+
+    def policy(obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        c, h, w = obs.shape
+        pooled = obs.reshape(c, 4, h // 4, 4, w // 4).mean(axis=(2, 4)).reshape(-1) / 255 - 0.5
+        return np.tanh(2 * weights @ pooled) + rng.normal(0, 0.05, 6)
+
+    out = tmp_path_factory.mktemp("pixels")
+    return record_pixel_tier(
+        "walker_walk", "scripted", out, 3, size=24, policy=policy, max_steps=40
+    )
+
+
+@pytest.mark.parametrize("algo", PIXEL_ALGOS)
+def test_every_pixel_algorithm_learns_and_evaluates(
+    recorded_pixels: Path, tmp_path: Path, algo: str
+) -> None:
+    from vaco.run import RunConfig
+    from vaco.train import train
+
+    config = RunConfig(
+        algo=algo,
+        dataset=str(recorded_pixels),
+        seeds=(0,),
+        steps=60,
+        chunk=20,
+        eval_episodes=1,
+        options=dict(TINY_PIXELS),
+        tensorboard=False,
+        parallel="vmap",
+    )
+    result = train(config, tmp_path / algo, progress_bar=False)
+    rows = [
+        json.loads(line) for line in (tmp_path / algo / "metrics.jsonl").read_text().splitlines()
+    ]
+    losses = [
+        r[f"{phase}/{LOSSES[algo]}"]
+        for r in rows
+        for phase in ("train", "value")
+        if f"{phase}/{LOSSES[algo]}" in r
+    ]
+    assert losses[-1] < losses[0], losses
+    assert any(k.endswith("/encoder_loss") for r in rows for k in r)
+    assert np.isfinite(result["per_seed"]["0"]["final"]["return"])  # 40 actions from pixels
+    assert (
+        json.loads((tmp_path / algo / "dataset.json").read_text())["env_id"] == "vaco/DMCPixels-v0"
+    )

@@ -61,6 +61,8 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
         env = gym.make(env_id, **kwargs)
         _remove_maze_model_file(env)
         return env
+    except VacoError:
+        raise
     except ModuleNotFoundError as exc:
         raise VacoError(
             f"could not make environment '{env_id}': module {exc.name} is missing; {ROBOTICS_HINT}"

@@ -3,7 +3,8 @@
 # and 5 (Kitchen). One entry per table, row (the paper's method name) and task (D4RL's task
 # name without its version); `std` where the paper prints one. Transcribed from
 # the paper's text; `vaco report` shows them beside ours, in their own columns.
-# Table 1 has no BC row. Table 6 (V-D4RL, image observations) is out of vaco's scope.
+# Table 1 has no BC row. Table 6 (V-D4RL, from pixels, 10 evaluations x 3 seeds) scores
+# return / 10; its task names are V-D4RL's (walker_walk/medium -> walker-walk-medium).
 source: "VACO: Value-aligned Behavior Cloning via Bi-level Optimization"
 scores:
 - table: 1
@@ -660,3 +661,183 @@ scores:
   row: VACO
   task: kitchen-mixed
   score: 57.5
+- table: 6
+  row: Offline DV2
+  task: walker-walk-medium
+  score: 34.1
+  std: 19.7
+- table: 6
+  row: DrQ+BC
+  task: walker-walk-medium
+  score: 46.8
+  std: 2.3
+- table: 6
+  row: CQL
+  task: walker-walk-medium
+  score: 14.8
+  std: 16.1
+- table: 6
+  row: BC
+  task: walker-walk-medium
+  score: 40.9
+  std: 3.1
+- table: 6
+  row: LOMPO
+  task: walker-walk-medium
+  score: 43.4
+  std: 11.1
+- table: 6
+  row: VACO
+  task: walker-walk-medium
+  score: 53.8
+  std: 1.8
+- table: 6
+  row: Offline DV2
+  task: walker-walk-expert
+  score: 4.8
+  std: 0.6
+- table: 6
+  row: DrQ+BC
+  task: walker-walk-expert
+  score: 68.4
+  std: 7.5
+- table: 6
+  row: CQL
+  task: walker-walk-expert
+  score: 89.6
+  std: 6.0
+- table: 6
+  row: BC
+  task: walker-walk-expert
+  score: 91.5
+  std: 3.9
+- table: 6
+  row: LOMPO
+  task: walker-walk-expert
+  score: 5.3
+  std: 7.7
+- table: 6
+  row: VACO
+  task: walker-walk-expert
+  score: 92.4
+  std: 3.7
+- table: 6
+  row: Offline DV2
+  task: cheetah-run-medium
+  score: 17.2
+  std: 3.5
+- table: 6
+  row: DrQ+BC
+  task: cheetah-run-medium
+  score: 53.0
+  std: 3.0
+- table: 6
+  row: CQL
+  task: cheetah-run-medium
+  score: 40.9
+  std: 5.1
+- table: 6
+  row: BC
+  task: cheetah-run-medium
+  score: 51.6
+  std: 1.4
+- table: 6
+  row: LOMPO
+  task: cheetah-run-medium
+  score: 16.4
+  std: 8.3
+- table: 6
+  row: VACO
+  task: cheetah-run-medium
+  score: 53.7
+  std: 0.6
+- table: 6
+  row: Offline DV2
+  task: cheetah-run-expert
+  score: 10.9
+  std: 3.2
+- table: 6
+  row: DrQ+BC
+  task: cheetah-run-expert
+  score: 34.5
+  std: 8.3
+- table: 6
+  row: CQL
+  task: cheetah-run-expert
+  score: 61.5
+  std: 4.3
+- table: 6
+  row: BC
+  task: cheetah-run-expert
+  score: 67.4
+  std: 6.8
+- table: 6
+  row: LOMPO
+  task: cheetah-run-expert
+  score: 14.0
+  std: 3.8
+- table: 6
+  row: VACO
+  task: cheetah-run-expert
+  score: 75.8
+  std: 6.5
+- table: 6
+  row: Offline DV2
+  task: humanoid-walk-medium
+  score: 0.2
+  std: 0.1
+- table: 6
+  row: DrQ+BC
+  task: humanoid-walk-medium
+  score: 6.2
+  std: 2.4
+- table: 6
+  row: CQL
+  task: humanoid-walk-medium
+  score: 0.1
+  std: 0.0
+- table: 6
+  row: BC
+  task: humanoid-walk-medium
+  score: 13.5
+  std: 4.1
+- table: 6
+  row: LOMPO
+  task: humanoid-walk-medium
+  score: 0.1
+  std: 0.0
+- table: 6
+  row: VACO
+  task: humanoid-walk-medium
+  score: 15.3
+  std: 2.2
+- table: 6
+  row: Offline DV2
+  task: humanoid-walk-expert
+  score: 0.2
+  std: 0.1
+- table: 6
+  row: DrQ+BC
+  task: humanoid-walk-expert
+  score: 2.7
+  std: 0.9
+- table: 6
+  row: CQL
+  task: humanoid-walk-expert
+  score: 1.6
+  std: 0.5
+- table: 6
+  row: BC
+  task: humanoid-walk-expert
+  score: 6.1
+  std: 3.7
+- table: 6
+  row: LOMPO
+  task: humanoid-walk-expert
+  score: 0.1
+  std: 0.0
+- table: 6
+  row: VACO
+  task: humanoid-walk-expert
+  score: 4.3
+  std: 0.8

@@ -34,6 +34,7 @@ import numpy as np
 import yaml
 
 from vaco.data.scores import env_family
+from vaco.data.vd4rl import is_dmc_task
 from vaco.errors import VacoError
 from vaco.io import atomic_write, write_text
 from vaco.logs import read_metrics
@@ -42,6 +43,9 @@ from vaco.provenance import stamp
 PAPER_SCORES = Path(__file__).resolve().parent / "paper_scores.yaml"
 PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco": "VACO"}
 """Our algorithm labels and the paper's method names."""
+PIXEL_PAPER_ROWS = {**PAPER_ROWS, "td3bc": "DrQ+BC"}
+"""The same on V-D4RL (Table 6), where TD3+BC on pixels is DrQ+BC."""
+_VD4RL = re.compile(r"(?:^|/)(?P<task>[a-z]+_[a-z_]+)/(?P<tier>[a-z_]+)(?:/\d+px)?/?$")
 TIERS = (
     "medium-replay",
     "medium-expert",
@@ -68,7 +72,11 @@ MIXED_TIERS = ("medium-replay", "medium-expert", "full-replay", "mixed", "cloned
 
 def task_name(dataset: str) -> str | None:
     """D4RL's task name (``hopper-medium-replay``) of a dataset name such as
-    ``Hopper-v5-medium-replay``, ``hopper_medium_replay-v2`` or ``D4RL/door/human-v2``."""
+    ``Hopper-v5-medium-replay``, ``hopper_medium_replay-v2`` or ``D4RL/door/human-v2``; a
+    V-D4RL folder ``.../walker_walk/medium/84px`` gives ``walker-walk-medium``."""
+    vd4rl = _VD4RL.search(dataset)
+    if vd4rl and is_dmc_task(vd4rl["task"]):
+        return f"{vd4rl['task']}-{vd4rl['tier']}".replace("_", "-")
     family = env_family(dataset)
     if family is None:
         return None
@@ -158,6 +166,11 @@ def pm(values: list[float]) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values):.1f}" if values else "-"
 
 
+def is_pixel_task(task: str | None) -> bool:
+    """Whether the paper cites ``task`` in its V-D4RL table (Table 6)."""
+    return any(e["table"] == 6 for (t, _), e in paper_scores().items() if t == task)
+
+
 def is_expert(task: str | None, dataset: str) -> bool:
     return (task or dataset).endswith("-expert") and not (task or dataset).endswith("medium-expert")
 
@@ -206,7 +219,8 @@ def score_table(
 
     def cited(dataset: str, lab: str) -> dict[str, Any] | None:
         task = task_name(dataset)
-        return paper.get((task, PAPER_ROWS.get(lab, ""))) if task else None
+        rows = PIXEL_PAPER_ROWS if is_pixel_task(task) else PAPER_ROWS
+        return paper.get((task, rows.get(lab, ""))) if task else None
 
     def layout(values: Any, with_success: bool) -> list[str]:
         header = ["dataset", *labels, *(f"{lab} success" for lab in success if with_success)]

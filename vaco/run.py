@@ -27,15 +27,18 @@ from vaco.algos.base import Algorithm, CommonConfig, Phase, config_fields
 from vaco.checkpoint import load_checkpoint
 from vaco.config import RunConfig
 from vaco.data import (
+    Dataset,
     DatasetInfo,
     Preprocessing,
     check_env_compat,
     fit_preprocessing,
-    load_dataset,
     normalized_score,
     reference_scores,
 )
 from vaco.data.domains import Domain, domain_of
+from vaco.data.pixels import PixelDataset
+from vaco.data.sampling import Sampler, sampler_for
+from vaco.data.sources import load_any
 from vaco.errors import VacoError
 from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate
 from vaco.io import write_json, write_text
@@ -162,7 +165,9 @@ class Run:
         domain_options: dict[str, Any] | None = None,
     ) -> None:
         self.run = config
-        self.dataset = load_dataset(config.dataset, env=config.env)
+        self.dataset: Dataset | PixelDataset = load_any(config.dataset, env=config.env)
+        self.sample: Sampler = sampler_for(self.dataset)
+        """The compiled loop's minibatch sampler for this dataset's layout."""
         info = self.dataset.info
         self.domain = domain_of(config.env, info.env_id, info.name)
         # the order the observations were flattened in: the stored run's, else the reader's
@@ -192,15 +197,13 @@ class Run:
             prep = fit_preprocessing(
                 self.dataset, self.config.normalize_states, self.config.reward_mode, bounds
             )
-        elif len(prep.obs_mean) != self.dataset.obs_dim:
+        elif len(prep.obs_mean) != self.dataset.obs_dim and prep.obs_mean:
             raise VacoError(
                 f"{config.dataset}: the stored preprocessing is for {len(prep.obs_mean)}-dimensional "
                 f"observations, the dataset has {self.dataset.obs_dim}; train a new run on it"
             )
         self.prep = prep
-        self.algo: Algorithm[Any] = ALGORITHMS[config.algo].cls(
-            self.config, self.dataset.obs_dim, self.dataset.act_dim
-        )
+        self.algo: Algorithm[Any] = self.build_algorithm(self.config)
         self.ref, self.ref_source = _reference(config, info, self.domain)
         self.seeds = list(config.seeds)
         self._act = jax.jit(jax.vmap(self.algo.act))
@@ -209,16 +212,34 @@ class Run:
         self.tuning: dict[str, Any] = {}
         """Settings chosen by measurement when the run started (`vaco.tuning`)."""
 
+    def hold_frames_once(self, frames: Any) -> None:
+        """Point a pixel dataset at ``frames``, its device copy, so the host copy can go: on a
+        CPU the device's memory is the host's, and the frames would be held twice."""
+        if isinstance(self.dataset, PixelDataset):
+            self.dataset = self.dataset.replace(frames=frames)
+
     @property
-    def algo_dims(self) -> tuple[int, int]:
-        return self.dataset.obs_dim, self.dataset.act_dim
+    def pixels(self) -> bool:
+        """Whether the observations are frame stacks (the algorithm reads them through DrQ's
+        encoder)."""
+        return isinstance(self.dataset, PixelDataset)
+
+    def build_algorithm(self, config: CommonConfig) -> Any:
+        """The run's algorithm with ``config``, sized for its dataset; on pixels, wrapped
+        behind DrQ's encoder (`vaco.algos.pixels`)."""
+        cls = ALGORITHMS[self.run.algo].cls
+        if isinstance(self.dataset, PixelDataset):  # (not self.pixels: mypy narrows on this)
+            from vaco.algos.pixels import PixelAlgorithm
+
+            return PixelAlgorithm(cls, config, self.dataset.obs_shape, self.dataset.act_dim)
+        return cls(config, self.dataset.obs_dim, self.dataset.act_dim)
 
     def with_options(self, changes: dict[str, Any]) -> Run:
         """This run with algorithm options changed, in place (the data are not reloaded):
         the stored run config carries them, so a resumed run and its workers see them."""
         self.run = dataclasses.replace(self.run, options={**self.run.options, **changes})
         self.config = make_config(self.run.algo, {**self.domain_options, **self.run.options})
-        self.algo = ALGORITHMS[self.run.algo].cls(self.config, *self.algo_dims)
+        self.algo = self.build_algorithm(self.config)
         self._act = jax.jit(jax.vmap(self.algo.act))
         return self
 

@@ -26,7 +26,8 @@ import numpy as np
 
 from vaco.algos.base import Phase
 from vaco.checkpoint import load_checkpoint, save_checkpoint
-from vaco.data import Batch, device_arrays, sample_batch
+from vaco.data import Batch, Dataset, sample_batch
+from vaco.data.sampling import PixelArrays, Sampler, device_data
 from vaco.diagnostics import Calibration, ESSWatch, TierShares
 from vaco.errors import VacoError
 from vaco.export import export_policy
@@ -46,8 +47,15 @@ from vaco.run import (
 from vaco.tuning import tune
 
 
-def make_chunk(update: Callable[..., Any], n: int, batch_size: int, n_seeds: int) -> Any:
+def make_chunk(
+    update: Callable[..., Any],
+    n: int,
+    batch_size: int,
+    n_seeds: int,
+    sample: Sampler = sample_batch,
+) -> Any:
     """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds).
+    ``sample`` draws each minibatch from the device data (`vaco.data.sampling.sampler_for`).
 
     Several seeds run under ``vmap``; a single seed runs without it, since XLA's CPU backend
     is slower on batched matmuls with a batch of one than on plain ones.
@@ -56,7 +64,7 @@ def make_chunk(update: Callable[..., Any], n: int, batch_size: int, n_seeds: int
     def one_seed(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
         def body(c: Carry, _: None) -> tuple[Carry, dict[str, jax.Array]]:
             key, k_batch, k_update = jax.random.split(c.key, 3)
-            state, metrics = update(c.state, sample_batch(data, k_batch, batch_size), k_update)
+            state, metrics = update(c.state, sample(data, k_batch, batch_size), k_update)
             return Carry(state, key), metrics
 
         return jax.lax.scan(body, carry, None, length=n)
@@ -107,16 +115,19 @@ class Loop:
         )
         self.phases = run.phases()
         processed = run.prep.apply(run.dataset)
-        self.data = device_arrays(processed)
+        self.data = device_data(processed)
+        if isinstance(self.data, PixelArrays):
+            run.hold_frames_once(self.data.frames)
         algo: Any = run.algo
-        self.calibration = (
-            Calibration(algo, processed, run.config.discount) if hasattr(algo, "q_values") else None
-        )
-        self.shares = (
-            TierShares(algo, self.data, run.dataset, run.config.batch_size)
-            if hasattr(algo, "weights_for")
-            else None
-        )
+        # the critic's calibration and the weights' tier shares read state vectors
+        self.calibration: Calibration | None = None
+        self.shares: TierShares | None = None
+        if isinstance(self.data, Batch) and isinstance(processed, Dataset):
+            assert isinstance(run.dataset, Dataset)
+            if hasattr(algo, "q_values"):
+                self.calibration = Calibration(algo, processed, run.config.discount)
+            if hasattr(algo, "weights_for"):
+                self.shares = TierShares(algo, self.data, run.dataset, run.config.batch_size)
         self.ess_watch = ESSWatch(len(run.seeds))
         if run.tuning and not resume:
             for seed in run.seeds:
@@ -139,7 +150,11 @@ class Loop:
         if (index, n) not in self.compiled:
             t0 = time.perf_counter()
             chunk = make_chunk(
-                self.phases[index].update, n, self.run.config.batch_size, len(self.run.seeds)
+                self.phases[index].update,
+                n,
+                self.run.config.batch_size,
+                len(self.run.seeds),
+                self.run.sample,
             )
             self.compiled[(index, n)] = chunk.lower(self.carry, self.data).compile()
             self.progress.compile_time += time.perf_counter() - t0
@@ -356,7 +371,8 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
         **stamp(),
     }
     prep = run.prep
-    for i, seed in enumerate(run.seeds):
+    # the NumPy policy file holds an MLP on state vectors; a pixel policy stays in the checkpoint
+    for i, seed in enumerate([] if run.pixels else run.seeds):
         params = jax.tree_util.tree_map(lambda x, i=i: np.asarray(x[i]), state.policy.params)
         export_policy(
             out.policy(seed),

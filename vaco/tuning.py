@@ -22,7 +22,7 @@ import time
 import jax
 import numpy as np
 
-from vaco.data import device_arrays
+from vaco.data.sampling import device_data
 from vaco.run import Run
 
 TUNE_CHUNK = 50
@@ -40,21 +40,20 @@ def time_hypergradients(
     """Updates/s per seed of the policy phase's update with each form, ``reps`` interleaved
     timed calls each, with the run's data, batch size and seeds per program (one in
     processes mode, where each process runs its own seeds)."""
-    from vaco.algos import ALGORITHMS, make_config
+    from vaco.algos import make_config
     from vaco.train import make_chunk, resolve_parallel
 
-    data = device_arrays(run.prep.apply(run.dataset))
+    data = device_data(run.prep.apply(run.dataset))
     carry = run.initial_carry()
     if resolve_parallel(run.run) == "processes":
         carry = jax.tree_util.tree_map(lambda x: x[:1], carry)
     n_seeds = int(jax.tree_util.tree_leaves(carry)[0].shape[0])
-    cls = ALGORITHMS[run.run.algo].cls
     compiled, carries = {}, {}
     for form in FORMS:
         options = {**run.domain_options, **run.run.options, "hypergradient": form}
-        algo = cls(make_config(run.run.algo, options), *run.algo_dims)
+        algo = run.build_algorithm(make_config(run.run.algo, options))
         update = algo.phases(chunk)[-1].update
-        chunk_fn = make_chunk(update, chunk, run.config.batch_size, n_seeds)
+        chunk_fn = make_chunk(update, chunk, run.config.batch_size, n_seeds, run.sample)
         own = jax.tree_util.tree_map(lambda x: x.copy(), carry)
         compiled[form] = chunk_fn.lower(own, data).compile()
         carries[form], _ = compiled[form](own, data)  # warm-up

@@ -54,6 +54,9 @@ class CommonConfig:
     reward_mode: RewardMode = doc(
         "reward convention: auto, none, locomotion (IQL) or antmaze (r - 1)", "auto"
     )
+    pixel_features: int = doc("pixels only: features of the encoder's output (DrQ's 50)", 50)
+    pixel_filters: int = doc("pixels only: filters of each 3x3 convolution (DrQ's 32)", 32)
+    pixel_shift: int = doc("pixels only: random-shift augmentation, in pixels (DrQ's 4)", 4)
 
     def __post_init__(self) -> None:
         """Refuse values outside a field's ``Literal`` choices, and sizes below 1."""
@@ -63,7 +66,7 @@ class CommonConfig:
             choices = literal_choices(hints[f.name])
             if choices is not None and value not in choices:
                 raise VacoError(f"unknown {f.name} '{value}'; use {', '.join(map(str, choices))}")
-        for name in ("batch_size", "hidden", "n_layers"):
+        for name in ("batch_size", "hidden", "n_layers", "pixel_features", "pixel_filters"):
             if getattr(self, name) < 1:
                 raise VacoError(f"{name} must be at least 1 (got {getattr(self, name)})")
 

@@ -106,6 +106,12 @@ class BC:
         policy, metrics = self.policy.weighted_step(state.policy, batch, ones)
         return BCState(policy), {"bc_loss": metrics["weighted_bc_loss"]}
 
+    def representation_loss(self, state: BCState, batch: Batch) -> jax.Array:
+        """What trains a pixel encoder in front of BC (`vaco.algos.pixels`): Eq. 4 itself."""
+        return bc_loss(
+            self.policy.net.apply(state.policy.params, batch.observations), batch.actions
+        )
+
     def phases(self, steps: int) -> list[Phase[BCState]]:
         return [Phase("train", steps, self.update)]
 

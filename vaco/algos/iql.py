@@ -86,6 +86,10 @@ class ValueAndPolicy:
         critic, metrics = self.value.update(state.critic, batch)
         return state._replace(critic=critic), metrics
 
+    def representation_loss(self, state: Any, batch: Batch) -> jax.Array:
+        """What trains a pixel encoder in front of IQL's critic (`vaco.algos.pixels`)."""
+        return self.value.loss(state.critic, batch)
+
     def act(self, state: Any, obs: jax.Array) -> jax.Array:
         return self.policy.net.apply(state.policy.params, obs)
 

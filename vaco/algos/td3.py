@@ -95,18 +95,27 @@ class TD3:
         del pred, batch
         return td3_actor_loss(q)
 
+    def critic_target(self, state: TD3State, batch: Batch, key: jax.Array | None) -> jax.Array:
+        """``r + gamma * (1 - terminal) * min Q'(s', clip(pi'(s') + eps))``, no gradient;
+        ``key`` None: no smoothing noise."""
+        cfg = self.config
+        next_a = self.actor.apply(state.policy_target, batch.next_observations)
+        if key is not None:
+            noise = jax.random.normal(key, batch.actions.shape) * cfg.policy_noise
+            next_a = next_a + jnp.clip(noise, -cfg.noise_clip, cfg.noise_clip)
+        next_a = jnp.clip(next_a, -1, 1)
+        tq1, tq2 = self.critic.apply(state.critic_target, batch.next_observations, next_a)
+        return jax.lax.stop_gradient(td_target(batch, jnp.minimum(tq1, tq2), cfg.discount))
+
+    def representation_loss(self, state: TD3State, batch: Batch) -> jax.Array:
+        """What trains a pixel encoder in front of TD3 (DrQ+BC, `vaco.algos.pixels`): the
+        critic's TD loss, its target without smoothing noise."""
+        q1, q2 = self.critic.apply(state.critic.params, batch.observations, batch.actions)
+        return twin_q_loss(q1, q2, self.critic_target(state, batch, None))
+
     def update(self, state: TD3State, batch: Batch, key: jax.Array) -> tuple[TD3State, Metrics]:
         cfg = self.config
-        noise = jnp.clip(
-            cfg.policy_noise * jax.random.normal(key, batch.actions.shape),
-            -cfg.noise_clip,
-            cfg.noise_clip,
-        )
-        next_a = jnp.clip(
-            self.actor.apply(state.policy_target, batch.next_observations) + noise, -1, 1
-        )
-        tq1, tq2 = self.critic.apply(state.critic_target, batch.next_observations, next_a)
-        target = jax.lax.stop_gradient(td_target(batch, jnp.minimum(tq1, tq2), cfg.discount))
+        target = self.critic_target(state, batch, key)
 
         def critic_loss(params: object) -> jax.Array:
             q1, q2 = self.critic.apply(params, batch.observations, batch.actions)

@@ -352,6 +352,8 @@ class VACOState(NamedTuple):
 
 class VACO(ValueAndPolicy):
     name = "vaco"
+    frozen_representation_phases = ("bilevel",)
+    """Algorithm 1's bi-level phase keeps the critic, and so a pixel encoder, fixed."""
 
     def __init__(self, config: VACOConfig, obs_dim: int, act_dim: int) -> None:
         if config.meta_every < 1 or config.meta_steps < 1:

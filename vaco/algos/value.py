@@ -85,6 +85,18 @@ class IQLValue:
         q1, q2 = self.critic.apply(critic_params, obs, act)
         return jnp.minimum(q1, q2)
 
+    def loss(self, state: ValueState, batch: Batch) -> jax.Array:
+        """``L_V + L_Q`` at the current parameters, targets without gradient: what a pixel
+        encoder in front of the critic is trained on."""
+        target_q = jax.lax.stop_gradient(
+            self.min_q(state.q_target, batch.observations, batch.actions)
+        )
+        v = self.value.apply(state.v.params, batch.observations)
+        next_v = self.value.apply(state.v.params, batch.next_observations)
+        target = jax.lax.stop_gradient(td_target(batch, next_v, self.discount))
+        q1, q2 = self.critic.apply(state.q.params, batch.observations, batch.actions)
+        return expectile_loss(target_q - v, self.expectile) + twin_q_loss(q1, q2, target)
+
     def update(self, state: ValueState, batch: Batch) -> tuple[ValueState, Metrics]:
         state, metrics, _ = self.update_with_advantage(state, batch)
         return state, metrics

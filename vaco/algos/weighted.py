@@ -41,6 +41,9 @@ class WeightedBCConfig(ValueConfig):
 
 
 class WeightedBC(ValueAndPolicy):
+    frozen_representation_phases = ("policy",)
+    """The policy phase keeps the critic, and so a pixel encoder, fixed."""
+
     name = "weighted-bc"
 
     def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:

@@ -203,8 +203,9 @@ def episode_starts_from_flags(terminals: np.ndarray, timeouts: np.ndarray) -> np
     return starts[starts < len(terminals)].astype(np.int64)
 
 
-def check_env_compat(dataset: Dataset, obs_dim: int, act_dim: int, env_id: str) -> None:
-    """Raise if the dataset's observation or action width differs from the environment's."""
+def check_env_compat(dataset: Any, obs_dim: int, act_dim: int, env_id: str) -> None:
+    """Raise if the dataset's observation or action width differs from the environment's
+    (``dataset``: anything with ``obs_dim``, ``act_dim`` and ``info``, pixel datasets too)."""
     if dataset.obs_dim != obs_dim or dataset.act_dim != act_dim:
         raise VacoError(
             f"{dataset.info.name}: dataset has obs/act sizes {dataset.obs_dim}/{dataset.act_dim} "

@@ -106,6 +106,11 @@ class PixelDataset:
         return int(c), int(h), int(w)
 
     @property
+    def obs_dim(self) -> int:
+        """One observation's size flattened (as evaluation passes it around)."""
+        return int(np.prod(self.obs_shape))
+
+    @property
     def obs_shape(self) -> tuple[int, int, int]:
         """One observation: ``stack`` frames along the channel axis."""
         c, h, w = self.frame_shape

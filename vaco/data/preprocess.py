@@ -19,6 +19,7 @@ from typing import Any, Literal
 import numpy as np
 
 from vaco.data.dataset import Dataset
+from vaco.data.pixels import PixelDataset
 from vaco.data.scores import env_family
 from vaco.errors import VacoError
 
@@ -42,6 +43,8 @@ class Preprocessing:
     flattens the environment's observations the same way. None: array observations."""
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        if not self.obs_mean:  # pixels: frames stay uint8, the encoder scales them
+            return np.asarray(obs)
         mean = np.asarray(self.obs_mean, np.float32)
         std = np.asarray(self.obs_std, np.float32)
         return ((np.asarray(obs, np.float32) - mean) / std).astype(np.float32)
@@ -65,7 +68,13 @@ class Preprocessing:
         )
         return (low + (np.asarray(unit, np.float32) + 1.0) * 0.5 * (high - low)).astype(np.float32)
 
-    def apply(self, dataset: Dataset) -> Dataset:
+    def apply(self, dataset: Any) -> Any:
+        """``dataset`` (a `Dataset` or a `PixelDataset`) as the algorithms see it."""
+        if isinstance(dataset, PixelDataset):
+            return dataset.replace(
+                actions=self.unit_actions(dataset.actions),
+                rewards=self.transform_rewards(dataset.rewards),
+            )
         return dataset.replace(
             observations=self.normalize_obs(dataset.observations),
             next_observations=self.normalize_obs(dataset.next_observations),
@@ -81,7 +90,7 @@ class Preprocessing:
         return cls(**data)
 
 
-def resolve_reward_mode(mode: str, dataset: Dataset) -> str:
+def resolve_reward_mode(mode: str, dataset: Dataset | PixelDataset) -> str:
     if mode not in typing.get_args(RewardMode):
         raise VacoError(
             f"unknown reward mode '{mode}'; use {', '.join(typing.get_args(RewardMode))}"
@@ -99,7 +108,7 @@ def resolve_reward_mode(mode: str, dataset: Dataset) -> str:
 
 
 def fit_preprocessing(
-    dataset: Dataset,
+    dataset: Dataset | PixelDataset,
     normalize_states: bool,
     reward_mode: str,
     action_bounds: tuple[np.ndarray, np.ndarray] | None = None,
@@ -117,7 +126,9 @@ def fit_preprocessing(
     else:
         low, high = dataset.actions.min(axis=0), dataset.actions.max(axis=0)
         high = np.where(high > low, high, low + 1.0)
-    if normalize_states:
+    if isinstance(dataset, PixelDataset):  # frames are not standardised (DrQ scales them)
+        mean = std = np.zeros(0, np.float32)
+    elif normalize_states:
         mean = dataset.observations.mean(axis=0)
         std = dataset.observations.std(axis=0) + STD_EPS
     else:

@@ -11,7 +11,9 @@ gathers its frame stacks by index into the same `Batch`.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from functools import partial
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -61,9 +63,11 @@ class PixelArrays(NamedTuple):
 
 
 def pixel_device_arrays(dataset: PixelDataset) -> PixelArrays:
-    """The dataset on the device, frames as uint8 (a 100k-transition 84px dataset is ~2.1 GB)."""
+    """The dataset on the device, frames as uint8 (a 100k-transition 84px dataset is ~2.1 GB).
+    ``device_put`` moves the frames with one copy (``jnp.asarray`` makes a second, transient
+    one: 3x the frames at its peak, measured on CPU)."""
     return PixelArrays(
-        frames=jnp.asarray(dataset.frames),
+        frames=jax.device_put(dataset.frames),
         actions=jnp.asarray(dataset.actions),
         rewards=jnp.asarray(dataset.rewards),
         terminals=jnp.asarray(dataset.terminals),
@@ -91,3 +95,22 @@ def sample_pixel_batch(data: PixelArrays, key: jax.Array, batch_size: int, stack
         next_observations=stacks(newest + 1),
         terminals=data.terminals[idx],
     )
+
+
+Sampler = Callable[[Any, jax.Array, int], Batch]
+"""``(device data, key, batch_size) -> Batch``: `sample_batch`, or `sample_pixel_batch` with
+the dataset's stack."""
+
+
+def device_data(dataset: Dataset | PixelDataset) -> Batch | PixelArrays:
+    """A dataset on the device, in the layout its sampler reads (`sampler_for`)."""
+    if isinstance(dataset, PixelDataset):
+        return pixel_device_arrays(dataset)
+    return device_arrays(dataset)
+
+
+def sampler_for(dataset: Dataset | PixelDataset) -> Sampler:
+    """The compiled-code sampler of ``dataset``'s device layout."""
+    if isinstance(dataset, PixelDataset):
+        return partial(sample_pixel_batch, stack=dataset.stack)
+    return sample_batch

@@ -25,6 +25,7 @@ of 3 frames, camera 0 (quadruped's is 2), episodes of 1000 simulator steps (500 
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import zipfile
@@ -36,6 +37,7 @@ import numpy as np
 
 from vaco.data.dataset import DatasetInfo
 from vaco.data.pixels import DMC_RETURN_SCALE, FRAME_STACK, EpisodeRows, PixelDataset, from_episodes
+from vaco.envs import PIXEL_ENV_ID
 from vaco.errors import VacoError
 
 PROTOCOL: dict[str, Any] = {"action_repeat": 2, "frame_stack": FRAME_STACK, "camera_id": 0}
@@ -44,7 +46,15 @@ NPZ_KEYS = ("image", "action", "reward", "discount", "is_first", "is_last")
 HDF5_KEYS = ("observation", "action", "reward", "discount", "step_type")
 TIERS = ("random", "medium_replay", "medium", "expert", "medium_expert")
 """V-D4RL's dataset folders under ``main/TASK/``."""
-_TASK = re.compile(r"(?P<domain>[a-z]+)_(?P<task>[a-z_]+)")
+DMC_DOMAINS = (
+    "acrobot", "ball_in_cup", "cartpole", "cheetah", "dog", "finger", "fish", "hopper",
+    "humanoid", "humanoid_CMU", "lqr", "manipulator", "pendulum", "point_mass", "quadruped",
+    "reacher", "stacker", "swimmer", "walker",
+)  # fmt: skip
+"""dm_control suite's domains: a folder named DOMAIN_TASK above the tier names the task."""
+VACO_ATTR = "vaco"
+"""Root attribute of shards vaco recorded: JSON with their task, tier and evaluation spec
+(V-D4RL's own shards have none; their task and tier come from the folder names)."""
 
 
 def is_vd4rl(path: Path) -> bool:
@@ -61,6 +71,16 @@ def env_id_of(task: str) -> str:
     return f"dm_control/{domain}-{name.replace('_', '-')}-v0"
 
 
+def pixel_eval_env(task: str, size: int, max_steps: int | None = None) -> dict[str, Any]:
+    """The stored evaluation spec of a pixel dataset (what `vaco.run.eval_env_for` reads);
+    ``max_steps`` cuts episodes shorter than the task's 500 actions."""
+    return {
+        "id": PIXEL_ENV_ID,
+        "kwargs": {"task": task, "size": size},
+        "max_episode_steps": max_steps,
+    }
+
+
 def read_vd4rl(path: str | os.PathLike[str], stack: int = FRAME_STACK) -> PixelDataset:
     """Load a V-D4RL dataset folder: ``.../TASK/TIER/84px`` (hdf5 shards), ``.../64px``
     (npz episodes), or ``.../TASK/TIER`` itself, which reads its 84px folder if it has one."""
@@ -74,11 +94,13 @@ def read_vd4rl(path: str | os.PathLike[str], stack: int = FRAME_STACK) -> PixelD
             "folder; point at main/TASK/TIER/84px or .../64px"
         )
     folder, layout = found
+    recorded: dict[str, Any] = {}
     if layout == "npz":
         episodes, frames = _read_npz_folder(folder)
     else:
-        episodes, frames = _read_hdf5_folder(folder)
-    return from_episodes(episodes, _info(folder, layout, frames.shape[-1]), stack, frames)
+        episodes, frames, recorded = _read_hdf5_folder(folder)
+    info = _info(folder, layout, frames.shape[-1], recorded)
+    return from_episodes(episodes, info, stack, frames)
 
 
 def _layout_dir(root: Path) -> tuple[Path, str] | None:
@@ -97,22 +119,35 @@ def _layout_dir(root: Path) -> tuple[Path, str] | None:
     return None
 
 
-def _info(folder: Path, layout: str, size: int) -> DatasetInfo:
+def is_dmc_task(name: str) -> bool:
+    return any(name.startswith(f"{d}_") and len(name) > len(d) + 1 for d in DMC_DOMAINS)
+
+
+def _info(folder: Path, layout: str, size: int, recorded: dict[str, Any]) -> DatasetInfo:
+    """Task and tier from vaco's attribute when the shards have one, else from V-D4RL's
+    folder names (``TASK/TIER/NNpx``)."""
     parts = folder.resolve().parts
-    tier = task = None
-    level = -2 if folder.name in ("64px", "84px") else -1
-    if len(parts) >= -level + 1 and parts[level] in TIERS:
-        tier = parts[level].replace("_", "-")
-        candidate = parts[level - 1]
-        task = candidate if _TASK.fullmatch(candidate) else None
+    level = -2 if re.fullmatch(r"\d+px", folder.name) else -1
+    tier = parts[level] if len(parts) > -level else None
+    task = parts[level - 1] if len(parts) > 1 - level else None
+    task = recorded.get("task") or (task if task and is_dmc_task(task) else None)
+    tier = recorded.get("tier") or (tier.replace("_", "-") if task and tier else None)
+    # evaluation renders the task as the data were (vaco.envs.dmc.PixelEnv)
+    eval_env = recorded.get("eval_env") or (None if task is None else pixel_eval_env(task, size))
     return DatasetInfo(
         name=str(folder),
         env_id=env_id_of(task) if task else None,
         ref_min_score=DMC_RETURN_SCALE[0],
         ref_max_score=DMC_RETURN_SCALE[1],
         tier=tier,
-        source="v-d4rl",
-        extra={"layout": f"{size}px {layout}", "task": task, **PROTOCOL},
+        source="vaco" if recorded else "v-d4rl",
+        extra={
+            "layout": f"{size}px {layout}",
+            "task": task,
+            **PROTOCOL,
+            "eval_env": eval_env,
+            **({"recorded": recorded} if recorded else {}),
+        },
     )
 
 
@@ -182,9 +217,10 @@ def _read_npz_folder(folder: Path) -> tuple[list[EpisodeRows], np.ndarray]:
     return episodes, frames
 
 
-def _read_hdf5_folder(folder: Path) -> tuple[list[EpisodeRows], np.ndarray]:
+def _read_hdf5_folder(folder: Path) -> tuple[list[EpisodeRows], np.ndarray, dict[str, Any]]:
     files = sorted(folder.glob("*.hdf5"))
     handles: list[tuple[Path, h5py.File]] = []
+    recorded: dict[str, Any] = {}
     try:
         for file in files:
             try:
@@ -207,6 +243,8 @@ def _read_hdf5_folder(folder: Path) -> tuple[list[EpisodeRows], np.ndarray]:
                 )
             total += obs.shape[0]
         c, h, w = handles[0][1]["observation"].shape[1:]
+        if VACO_ATTR in handles[0][1].attrs:
+            recorded = json.loads(handles[0][1].attrs[VACO_ATTR])
         frames = np.empty((total, c, h, w), np.uint8)
         episodes, offset = [], 0
         for file, f in handles:
@@ -227,7 +265,7 @@ def _read_hdf5_folder(folder: Path) -> tuple[list[EpisodeRows], np.ndarray]:
     finally:
         for _, f in handles:
             f.close()
-    return episodes, frames
+    return episodes, frames, recorded
 
 
 def _split_shard(
@@ -276,3 +314,34 @@ def _check_rows(file: Path, arrays: dict[str, np.ndarray], n: int, keys: tuple[s
     action = arrays["action"]
     if action.ndim != 2:
         raise VacoError(f"{file}: action is {action.shape}; expected (rows, action_dim)")
+
+
+def write_vd4rl_hdf5(
+    episodes: list[EpisodeRows],
+    path: str | os.PathLike[str],
+    recorded: dict[str, Any] | None = None,
+) -> Path:
+    """One shard in V-D4RL's 84px layout (any image size): the episodes' rows back to back,
+    ``observation`` channels first, ``step_type`` 0/1/2, every array gzip-compressed, as
+    V-D4RL's npz_to_hdf5 script writes them; ``recorded`` (task, tier, evaluation spec) goes
+    in the `VACO_ATTR` root attribute. Written whole or not at all."""
+    from vaco.io import atomic_write
+
+    arrays = {
+        "action": np.concatenate([ep.actions for ep in episodes]).astype(np.float32),
+        "discount": np.concatenate([ep.discounts for ep in episodes]).astype(np.float32),
+        "observation": np.concatenate([ep.frames for ep in episodes]),
+        "reward": np.concatenate([ep.rewards for ep in episodes]).astype(np.float32),
+        "step_type": np.concatenate(
+            [np.r_[0, np.ones(len(ep.frames) - 2), 2].astype(np.float32) for ep in episodes]
+        ),
+    }
+
+    def write(tmp: Path) -> None:
+        with h5py.File(tmp, "w") as f:
+            for key, value in arrays.items():
+                f.create_dataset(key, data=value, compression="gzip")
+            if recorded:
+                f.attrs[VACO_ATTR] = json.dumps(recorded)
+
+    return atomic_write(path, write)

@@ -1,0 +1,154 @@
+"""DeepMind Control tasks seen through pixels, with V-D4RL's settings (the `vaco[pixels]` extra).
+
+`PixelEnv` renders offscreen (MuJoCo's EGL backend by default, which is headless Mesa on a
+CPU machine) and returns what V-D4RL's policies saw: a stack of the last 3 frames, channels
+first, uint8, ``(9, 84, 84)``, each action repeated 2 simulator steps and the rewards of the
+repeats summed, so an episode is 1000 simulator steps, 500 actions. Actions in [-1, 1] are
+scaled to the task's bounds. The camera is 0, quadruped's 2, as in V-D4RL's DrQ+BC.
+
+Rendering needs a GL backend, chosen by ``MUJOCO_GL`` before dm_control is imported: vaco
+sets ``egl`` unless the user set one. When rendering fails, the error says which of
+`BACKENDS` were tried (each in a fresh process) and which work.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from vaco.data.vd4rl import PROTOCOL
+from vaco.errors import VacoError
+
+BACKENDS = ("egl", "osmesa", "glfw")
+"""MuJoCo's offscreen GL backends, in the order vaco tries them."""
+CAMERAS = {"quadruped": 2}
+"""V-D4RL's camera per domain (0 otherwise)."""
+EXTRA = "pip install 'vaco[pixels]'"
+
+
+def dm_control_suite() -> Any:
+    """dm_control's suite, with a GL backend chosen first; a one-line error without it."""
+    os.environ.setdefault("MUJOCO_GL", BACKENDS[0])
+    try:
+        from dm_control import suite
+    except ImportError as exc:
+        raise VacoError(f"pixel environments need dm_control ({exc}); {EXTRA}") from exc
+    except RuntimeError as exc:  # dm_control refuses an unknown MUJOCO_GL at import
+        raise VacoError(f"MUJOCO_GL: {exc}; use one of {', '.join(BACKENDS)}") from exc
+    return suite
+
+
+def working_backends(backends: tuple[str, ...] = BACKENDS) -> list[str]:
+    """The backends that render a frame, each tried in a fresh process (a GL backend cannot
+    be changed once dm_control is imported)."""
+    probe = (
+        "from dm_control import suite; "
+        "suite.load('cartpole', 'balance').physics.render(8, 8, camera_id=0)"
+    )
+    found = []
+    for backend in backends:
+        env = {**os.environ, "MUJOCO_GL": backend}
+        done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True)
+        if done.returncode == 0:
+            found.append(backend)
+    return found
+
+
+def parse_task(task: str) -> tuple[str, str]:
+    """``walker_walk``, ``walker-walk`` or ``dm_control/walker-walk-v0`` -> (walker, walk)."""
+    name = task.removeprefix("dm_control/")
+    name = name.rsplit("-v", 1)[0] if "-v" in name else name
+    domain, sep, rest = name.replace("-", "_").partition("_")
+    domain = {"cup": "ball_in_cup"}.get(domain, domain)
+    if not sep or not rest:
+        raise VacoError(f"{task}: name a DeepMind Control task as DOMAIN_TASK (walker_walk)")
+    return domain, rest
+
+
+class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
+    """One DeepMind Control task, observed as a stack of rendered frames (a Gymnasium env)."""
+
+    def __init__(
+        self,
+        task: str,
+        size: int = 84,
+        action_repeat: int = PROTOCOL["action_repeat"],
+        stack: int = PROTOCOL["frame_stack"],
+        camera_id: int | None = None,
+        seed: int = 0,
+    ) -> None:
+        suite = dm_control_suite()
+        domain, name = parse_task(task)
+        if (domain, name) not in suite.ALL_TASKS:
+            raise VacoError(f"{task}: not a dm_control suite task; see dm_control.suite.ALL_TASKS")
+        self.task = f"{domain}_{name}"
+        self.size, self.action_repeat, self.stack = size, action_repeat, stack
+        self.camera_id = CAMERAS.get(domain, 0) if camera_id is None else camera_id
+        self._env = suite.load(domain, name, task_kwargs={"random": seed}, visualize_reward=False)
+        spec = self._env.action_spec()
+        self._low, self._high = spec.minimum.astype(np.float64), spec.maximum.astype(np.float64)
+        self.action_dim = int(spec.shape[0])
+        self.observation_shape = (3 * stack, size, size)
+        self.observation_space = gym.spaces.Box(0, 255, self.observation_shape, np.uint8)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
+        self._frames: deque[np.ndarray] = deque(maxlen=stack)
+
+    def frame(self) -> np.ndarray:
+        """The current frame, (3, size, size) uint8."""
+        try:
+            image = self._env.physics.render(self.size, self.size, camera_id=self.camera_id)
+        except Exception as exc:  # the GL backend fails at the first render
+            backend = os.environ.get("MUJOCO_GL")
+            works = working_backends()
+            hint = (
+                f"set MUJOCO_GL={works[0]}"
+                if works
+                else "install EGL or OSMesa (libegl1, libosmesa6)"
+            )
+            raise VacoError(
+                f"rendering failed with MUJOCO_GL={backend} ({exc.__class__.__name__}: {exc}); "
+                f"tried {', '.join(BACKENDS)}: {', '.join(works) or 'none'} work; {hint}"
+            ) from exc
+        return np.ascontiguousarray(image.transpose(2, 0, 1))
+
+    def observation(self) -> np.ndarray:
+        return np.concatenate(self._frames, axis=0)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """A new episode's observation: its first frame, repeated ``stack`` times."""
+        del options
+        super().reset(seed=seed)
+        if seed is not None:  # dm_control's tasks draw their initial states from task.random
+            self._env.task.random.seed(seed % 2**32)
+        self._env.reset()
+        first = self.frame()
+        self._frames.extend([first] * self.stack)
+        return self.observation(), {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """(observation, summed reward, terminated, truncated, info) after ``action_repeat``
+        simulator steps."""
+        a = np.clip(np.asarray(action, np.float64), -1.0, 1.0)
+        scaled = self._low + (a + 1.0) * 0.5 * (self._high - self._low)
+        reward, step = 0.0, None
+        for _ in range(self.action_repeat):
+            step = self._env.step(scaled)
+            reward += float(step.reward or 0.0)
+            if step.last():
+                break
+        assert step is not None
+        self._frames.append(self.frame())
+        terminated = bool(step.last() and step.discount == 0.0)
+        return self.observation(), reward, terminated, bool(step.last()) and not terminated, {}
+
+    def close(self) -> None:
+        """Free the renderer now, not in ``__del__`` at interpreter exit."""
+        self._env.close()
