@@ -1,12 +1,54 @@
-"""Shared fixtures: files in the exact real layouts, written by the tests themselves."""
+"""Shared fixtures: files in the exact real layouts, written by the tests themselves.
+
+Before anything imports NumPy or JAX, this module makes the suite fit the machine:
+
+- each pytest-xdist worker is pinned to its own core, so a worker's XLA and BLAS threads, and
+  the training processes it starts (which inherit the pin, and whose ``parallel: auto``
+  then resolves to vmap on one core), never compete with the other worker's;
+- XLA's persistent compilation cache is shared by every worker and subprocess of one run
+  (a fresh folder, removed at the end), so a program that several tests build, with the
+  same shapes, compiles once. The cached program is the compiled program: numbers do not
+  change.
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
+import shutil
+import tempfile
 
-import h5py
-import numpy as np
-import pytest
+
+def _pin_xdist_worker() -> None:
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    count = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "0") or 0)
+    if not worker.startswith("gw") or not hasattr(os, "sched_setaffinity"):
+        return
+    available = sorted(os.sched_getaffinity(0))
+    if 1 < count <= len(available):
+        os.sched_setaffinity(0, {available[int(worker[2:]) % len(available)]})
+
+
+_pin_xdist_worker()
+_OWN_CACHE: str | None = None
+"""The compilation cache this process made (the controller's; workers inherit its path)."""
+if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
+    _OWN_CACHE = tempfile.mkdtemp(prefix="vaco-tests-xla-")
+    os.environ["JAX_COMPILATION_CACHE_DIR"] = _OWN_CACHE
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+
+from pathlib import Path  # noqa: E402
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    """The process that made the compilation cache removes it."""
+    if _OWN_CACHE is not None:
+        shutil.rmtree(_OWN_CACHE, ignore_errors=True)
+
 
 TINY = {"hidden": "32", "batch_size": "64"}
 

@@ -41,7 +41,8 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
             steps=2000,
             chunk=1000,
             eval_episodes=100,
-            options={**SMALL, **({"n_layers": "3"} if algo == "cql" else {})},
+            # CQL: 4 sampled actions per state for its penalty, not 10 (most of its cost)
+            options={**SMALL, **({"n_layers": "3", "n_actions": "4"} if algo == "cql" else {})},
             tensorboard=False,
         )
         train(run, root / algo, progress_bar=False)

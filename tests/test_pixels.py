@@ -127,6 +127,14 @@ def test_data_info_on_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "63504/2 but environment vaco/DMCPixels-v0 has 63504/6" in capsys.readouterr().err
 
 
+def test_missing_and_empty_folders(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "empty" / "84px").mkdir(parents=True)
+    assert main(["data", "info", str(tmp_path / "empty" / "84px")]) == 2
+    assert "holds no V-D4RL episodes (*.npz) or shards (*.hdf5)" in capsys.readouterr().err
+    assert main(["data", "info", str(tmp_path / "absent" / "84px")]) == 2
+    assert "no such folder" in capsys.readouterr().err
+
+
 def truncate(path: Path) -> None:
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])

@@ -63,8 +63,8 @@ def test_every_algorithm_trains_through_the_cli(
 
 def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    # The default parallel mode (processes on a multi-core CPU) must leave the same layout.
-    assert _train(out, "vaco", "--eval-every", "20", parallel="auto") == 0
+    # Processes mode (the default on a multi-core CPU) must leave the same layout.
+    assert _train(out, "vaco", "--eval-every", "20", parallel="processes") == 0
     config = yaml.safe_load((out / "config.yaml").read_text())
     assert config["run"]["algo"] == "vaco" and config["algorithm"]["hidden"] == 32
     dataset = json.loads((out / "dataset.json").read_text())

@@ -3,6 +3,7 @@ to a `Dataset` (or a `PixelDataset`, for pixels)."""
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from vaco.data.d4rl import read_hdf5
 from vaco.data.dataset import Dataset, DatasetInfo
 from vaco.data.minari_io import is_local_minari_id, read_minari
 from vaco.data.pixels import PixelDataset
-from vaco.data.vd4rl import is_vd4rl, read_vd4rl
+from vaco.data.vd4rl import read_vd4rl
 from vaco.envs import projectile
 from vaco.errors import VacoError
 
@@ -80,8 +81,10 @@ def load_any(spec: str, download: bool = True, env: str | None = None) -> Datase
     if spec in BUILTIN_DATASETS:
         return BUILTIN_DATASETS[spec]()
     path = Path(spec)
-    if is_vd4rl(path):
+    if path.is_dir():  # V-D4RL's folders; read_vd4rl says what a folder lacks
         return read_vd4rl(path)
+    if re.fullmatch(r"\d+px", path.name):
+        raise VacoError(f"{spec}: no such folder; a V-D4RL dataset is main/TASK/TIER/84px")
     if path.exists() or path.suffix in (".hdf5", ".h5"):
         return read_hdf5(path, env)
     if is_local_minari_id(spec):

@@ -57,13 +57,6 @@ VACO_ATTR = "vaco"
 (V-D4RL's own shards have none; their task and tier come from the folder names)."""
 
 
-def is_vd4rl(path: Path) -> bool:
-    """True when ``path`` is a folder of V-D4RL episodes or shards (or holds 64px/84px)."""
-    if not path.is_dir():
-        return False
-    return _layout_dir(path) is not None
-
-
 def env_id_of(task: str) -> str:
     """The Gymnasium id (Shimmy's naming) of a V-D4RL task folder: ``walker_walk`` ->
     ``dm_control/walker-walk-v0``."""
