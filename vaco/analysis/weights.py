@@ -33,9 +33,13 @@ def pearson(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Rank correlation (ties broken by order; fine for continuous values)."""
-    rank = lambda v: np.argsort(np.argsort(np.asarray(v)))  # noqa: E731
-    return pearson(rank(x), rank(y))
+    """Rank correlation, ties given their mean rank (scipy's, which JAX already requires)."""
+    from scipy.stats import spearmanr
+
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    if len(x) < 2 or x.std() == 0 or y.std() == 0:
+        return float("nan")
+    return float(spearmanr(x, y).statistic)
 
 
 def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
