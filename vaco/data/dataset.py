@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
@@ -46,8 +46,72 @@ class DatasetInfo:
     """Any further metadata (how it was recorded, seeds, behaviour policy)."""
 
 
+class Episodes:
+    """What a dataset of transitions grouped into episodes has, whatever its observations are
+    (`Dataset`'s state vectors, `vaco.data.pixels.PixelDataset`'s frame stacks): sizes,
+    episode lengths, returns and ids, and the summary `vaco data info` prints."""
+
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminals: np.ndarray
+    timeouts: np.ndarray
+    episode_starts: np.ndarray
+    info: DatasetInfo
+
+    @property
+    def n_transitions(self) -> int:
+        return int(len(self.rewards))
+
+    @property
+    def n_episodes(self) -> int:
+        return int(len(self.episode_starts))
+
+    @property
+    def act_dim(self) -> int:
+        return int(self.actions.shape[1])
+
+    @property
+    def episode_lengths(self) -> np.ndarray:
+        ends = np.append(self.episode_starts[1:], self.n_transitions)
+        return (ends - self.episode_starts).astype(np.int64)
+
+    @property
+    def episode_returns(self) -> np.ndarray:
+        """Undiscounted return of each episode, summed over the transitions kept."""
+        return np.add.reduceat(self.rewards.astype(np.float64), self.episode_starts)
+
+    @property
+    def episode_ids(self) -> np.ndarray:
+        """For each transition, the index of its episode."""
+        return np.repeat(np.arange(self.n_episodes), self.episode_lengths)
+
+    def replace(self, **changes: Any) -> Self:
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+    def summarize(self, shape: dict[str, Any]) -> dict[str, Any]:
+        """The summary, with ``shape`` (the observations' size) after the episode count."""
+        returns = self.episode_returns
+        return {
+            "name": self.info.name,
+            "source": self.info.source,
+            "env_id": self.info.env_id,
+            "tier": self.info.tier,
+            "transitions": self.n_transitions,
+            "episodes": self.n_episodes,
+            **shape,
+            "act_dim": self.act_dim,
+            "return_min": float(returns.min()),
+            "return_mean": float(returns.mean()),
+            "return_max": float(returns.max()),
+            "ref_min_score": self.info.ref_min_score,
+            "ref_max_score": self.info.ref_max_score,
+            "terminals": int(self.terminals.sum()),
+            "timeouts": int(self.timeouts.sum()),
+        }
+
+
 @dataclass(frozen=True)
-class Dataset:
+class Dataset(Episodes):
     """Transitions ``(s, a, r, s', terminal, timeout)`` grouped into episodes.
 
     ``terminals`` marks true terminations (no bootstrapping past them); ``timeouts`` marks
@@ -85,62 +149,13 @@ class Dataset:
         if starts[-1] >= len(self.rewards):
             raise VacoError(f"{self.info.name}: an episode starts past the last transition")
 
-    # --- sizes -------------------------------------------------------------------------
-    @property
-    def n_transitions(self) -> int:
-        return int(len(self.rewards))
-
-    @property
-    def n_episodes(self) -> int:
-        return int(len(self.episode_starts))
-
     @property
     def obs_dim(self) -> int:
         return int(self.observations.shape[1])
 
-    @property
-    def act_dim(self) -> int:
-        return int(self.actions.shape[1])
-
-    # --- episodes ----------------------------------------------------------------------
-    @property
-    def episode_lengths(self) -> np.ndarray:
-        ends = np.append(self.episode_starts[1:], self.n_transitions)
-        return (ends - self.episode_starts).astype(np.int64)
-
-    @property
-    def episode_returns(self) -> np.ndarray:
-        """Undiscounted return of each episode, summed over the transitions kept."""
-        return np.add.reduceat(self.rewards.astype(np.float64), self.episode_starts)
-
-    @property
-    def episode_ids(self) -> np.ndarray:
-        """For each transition, the index of its episode."""
-        return np.repeat(np.arange(self.n_episodes), self.episode_lengths)
-
-    def replace(self, **changes: Any) -> Dataset:
-        return dataclasses.replace(self, **changes)
-
     def summary(self) -> dict[str, Any]:
         """The facts `vaco data info` prints."""
-        returns = self.episode_returns
-        return {
-            "name": self.info.name,
-            "source": self.info.source,
-            "env_id": self.info.env_id,
-            "tier": self.info.tier,
-            "transitions": self.n_transitions,
-            "episodes": self.n_episodes,
-            "obs_dim": self.obs_dim,
-            "act_dim": self.act_dim,
-            "return_min": float(returns.min()),
-            "return_mean": float(returns.mean()),
-            "return_max": float(returns.max()),
-            "ref_min_score": self.info.ref_min_score,
-            "ref_max_score": self.info.ref_max_score,
-            "terminals": int(self.terminals.sum()),
-            "timeouts": int(self.timeouts.sum()),
-        }
+        return self.summarize({"obs_dim": self.obs_dim})
 
 
 def validate_arrays(name: str, arrays: dict[str, np.ndarray]) -> None:

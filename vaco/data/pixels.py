@@ -17,14 +17,13 @@ transitions: transition ``t`` takes row ``t + 1``'s action, reward and discount.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from vaco.data.dataset import DatasetInfo
+from vaco.data.dataset import DatasetInfo, Episodes
 from vaco.errors import VacoError
 
 FRAME_STACK = 3
@@ -55,7 +54,7 @@ def stack_indices(newest: Any, first: Any, stack: int, xp: Any = np) -> Any:
 
 
 @dataclass(frozen=True)
-class PixelDataset:
+class PixelDataset(Episodes):
     """Transitions whose observations are stacks of frames, each frame stored once."""
 
     frames: np.ndarray
@@ -89,18 +88,6 @@ class PixelDataset:
             raise VacoError(f"{self.info.name}: actions or rewards hold NaN or inf")
 
     @property
-    def n_transitions(self) -> int:
-        return len(self.rewards)
-
-    @property
-    def n_episodes(self) -> int:
-        return len(self.episode_starts)
-
-    @property
-    def act_dim(self) -> int:
-        return int(self.actions.shape[1])
-
-    @property
     def frame_shape(self) -> tuple[int, int, int]:
         c, h, w = self.frames.shape[1:]
         return int(c), int(h), int(w)
@@ -116,18 +103,6 @@ class PixelDataset:
         c, h, w = self.frame_shape
         return c * self.stack, h, w
 
-    @property
-    def episode_lengths(self) -> np.ndarray:
-        return np.diff(np.append(self.episode_starts, self.n_transitions))
-
-    @property
-    def episode_returns(self) -> np.ndarray:
-        return np.add.reduceat(self.rewards.astype(np.float64), self.episode_starts)
-
-    @property
-    def episode_ids(self) -> np.ndarray:
-        return np.repeat(np.arange(self.n_episodes), self.episode_lengths)
-
     def observations(self, rows: np.ndarray) -> np.ndarray:
         """The stacked observations of ``rows``, (len(rows), C * stack, H, W) uint8 (a copy:
         for checks and evaluation, never the training batch)."""
@@ -138,32 +113,15 @@ class PixelDataset:
         idx = stack_indices(self.frame_index[rows] + 1, self.first_frame[rows], self.stack)
         return self.frames[idx].reshape(len(rows), *self.obs_shape)
 
-    def replace(self, **changes: Any) -> PixelDataset:
-        return dataclasses.replace(self, **changes)
-
     def summary(self) -> dict[str, Any]:
         """The facts `vaco data info` prints."""
-        returns = self.episode_returns
-        return {
-            "name": self.info.name,
-            "source": self.info.source,
-            "env_id": self.info.env_id,
-            "tier": self.info.tier,
-            "transitions": self.n_transitions,
-            "episodes": self.n_episodes,
+        shape = {
             "obs_shape": "x".join(str(d) for d in self.obs_shape),
             "frame_stack": self.stack,
             "frames": len(self.frames),
             "frames_bytes": int(self.frames.nbytes),
-            "act_dim": self.act_dim,
-            "return_min": float(returns.min()),
-            "return_mean": float(returns.mean()),
-            "return_max": float(returns.max()),
-            "ref_min_score": self.info.ref_min_score,
-            "ref_max_score": self.info.ref_max_score,
-            "terminals": int(self.terminals.sum()),
-            "timeouts": int(self.timeouts.sum()),
         }
+        return self.summarize(shape)
 
 
 def from_episodes(
