@@ -229,6 +229,21 @@ def test_pixels_and_robotics_extras_install_together() -> None:
         assert req.specifier.contains(installed), f"{req.name} {installed} breaks {req}"
 
 
+def test_record_a_random_pixel_tier(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    args = ["data", "record", "walker_walk", "--pixels", "16", "--size", "20", "--seed", "3"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    folder = tmp_path / "walker_walk" / "random" / "16px"
+    assert "frames cohere" in capsys.readouterr().out
+    ds = read_vd4rl(folder)  # one episode, cut at 20 actions, in V-D4RL's layout
+    assert ds.n_transitions == 20 and ds.obs_shape == (9, 16, 16) and ds.info.tier == "random"
+    assert ds.info.extra["recorded"]["seed"] == 3 and ds.timeouts[-1] == 1.0
+    assert main([*args[:3], "--tiers", "medium", "--pixels", "16", "--out", str(tmp_path)]) == 2
+    assert "random tier only" in capsys.readouterr().err
+
+
 PIXEL_ALGOS = ("bc", "td3bc", "iql", "vaco")
 TINY_PIXELS = {"hidden": 32, "batch_size": 32, "pixel_filters": 8, "pixel_features": 16}
 LOSSES = {"bc": "bc_loss", "td3bc": "critic_loss", "iql": "critic_loss", "vaco": "critic_loss"}

@@ -360,6 +360,9 @@ class Record:
     """Do not also store a Minari dataset."""
     resume: Flag = False
     """Continue the SAC run in OUT/behaviour."""
+    pixels: int | None = None
+    """Render ENV_ID, a DeepMind Control task (walker_walk), to frames of this many pixels and
+    write V-D4RL's 84px layout to OUT/TASK/TIER/NNpx (the random tier only, so far)."""
 
     def main(self) -> int:
         from vaco.data import write_hdf5, zoo
@@ -367,6 +370,8 @@ class Record:
 
         if self.size is not None and self.size < 1:
             raise VacoError(f"--size must be positive (got {self.size})")
+        if self.pixels is not None:
+            return self.record_pixels()
         out = Path(self.out)
         tiers = [t for t in self.tiers.split(",") if t]
         size = self.size or 100_000
@@ -403,6 +408,23 @@ class Record:
             print_recorded(path, dataset)
         return 0
 
+    def record_pixels(self) -> int:
+        from vaco.data.record_pixels import record_pixel_tier
+        from vaco.data.vd4rl import read_vd4rl
+
+        if self.tiers != "random" or self.policy is not None:
+            raise VacoError(
+                "--pixels records the random tier only: vaco has no behaviour policies for the "
+                "DeepMind Control tasks yet (use V-D4RL's own files for medium and expert)"
+            )
+        size, pixels = self.size or 100_000, self.pixels or 84
+        episodes = -(-size // 500)  # V-D4RL's episodes: 500 actions each
+        folder = record_pixel_tier(
+            self.env_id, "random", self.out, episodes, pixels, seed=self.seed
+        )
+        print_recorded(folder, read_vd4rl(folder))
+        return 0
+
 
 def print_recorded(path: Path, dataset: Any) -> None:
     """What `vaco data record` prints of a tier it wrote: its size and mean return, its
@@ -429,9 +451,14 @@ def _print_check(dataset: Any) -> None:
     from vaco.data.checks import sanity_report
 
     r = sanity_report(dataset)
+    follows = (
+        f"frames cohere {r['frame_coherence']:.4f}"
+        if "frame_coherence" in r
+        else f"next_observations continue {r['next_obs_continuity']:.4f}"
+    )
     print(
-        f"  checks: next_observations continue {r['next_obs_continuity']:.4f}, distinct rows "
-        f"{r['distinct_obs_fraction']:.4f}, action R^2 from a linear fit {r['action_r2_linear']:.3f}"
+        f"  checks: {follows}, distinct rows {r['distinct_obs_fraction']:.4f}, action R^2 from "
+        f"a linear fit {r['action_r2_linear']:.3f}"
     )
     if not r["ok"]:
         print(
