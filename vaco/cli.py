@@ -418,9 +418,10 @@ class Record:
                 "DeepMind Control tasks yet (use V-D4RL's own files for medium and expert)"
             )
         size, pixels = self.size or 100_000, self.pixels or 84
-        episodes = -(-size // 500)  # V-D4RL's episodes: 500 actions each
+        episodes = -(-size // 500)  # V-D4RL's episodes: 500 actions each; below 500, one cut
+        cut = size if size < 500 else None
         folder = record_pixel_tier(
-            self.env_id, "random", self.out, episodes, pixels, seed=self.seed
+            self.env_id, "random", self.out, episodes, pixels, seed=self.seed, max_steps=cut
         )
         print_recorded(folder, read_vd4rl(folder))
         return 0
