@@ -137,8 +137,11 @@ def pixel_update_rates(
         key = jax.random.split(jax.random.PRNGKey(0))[None]
         carry = Carry(jax.vmap(algo.init)(key[:, 0]), key[:, 1])
         fn = make_chunk(update, updates, batch, 1, sample)
+        t0 = time.perf_counter()
         compiled[name] = fn.lower(carry, data).compile()
-        carries[name], _ = compiled[name](carry, data)  # warm-up
+        carries[name], metrics = compiled[name](carry, data)  # warm-up
+        jax.block_until_ready(metrics)
+        print(f"  {name}: compiled and warmed up in {time.perf_counter() - t0:.0f} s", flush=True)
     times: dict[str, list[float]] = {name: [] for name in compiled}
     for _ in range(reps):
         for name, fn in compiled.items():
@@ -196,10 +199,13 @@ def main(argv: list[str] | None = None) -> int:
     gflops = numpy_matmul_ceiling(3)
     print(f"{machine_id()}: NumPy 2048^3 matmul {gflops:.0f} GFLOP/s")
     algos = tuple(a for a in args.speed_algos.split(",") if a)
-    speed = pixel_update_rates(args.size, args.batch, args.updates, args.speed_reps, algos)
-    for name, rate in speed["updates_per_s"].items():
-        print(f"{name:<14} {rate:8.3f} updates/s ({args.size}px, batch {args.batch})")
-    print(f"encoder share of a DrQ+BC update: {speed['encoder_share_drqbc']:.2f}")
+    speed: dict[str, Any] = {}
+    if algos:  # --speed-algos "" measures memory only
+        speed = pixel_update_rates(args.size, args.batch, args.updates, args.speed_reps, algos)
+        for name, rate in speed["updates_per_s"].items():
+            print(f"{name:<14} {rate:8.3f} updates/s ({args.size}px, batch {args.batch})")
+        if speed["encoder_share_drqbc"] is not None:
+            print(f"encoder share of a DrQ+BC update: {speed['encoder_share_drqbc']:.2f}")
     if args.speed_only:
         write_result(f"pixels-speed-{machine_id()}", {"numpy_gflops": gflops, **speed}, args.out)
         return 0
