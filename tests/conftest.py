@@ -17,6 +17,9 @@ import os
 import shutil
 import tempfile
 
+ALL_CORES: set[int] = set()
+"""The cores this process could use before it was pinned (empty when it was not)."""
+
 
 def _pin_xdist_worker() -> None:
     worker = os.environ.get("PYTEST_XDIST_WORKER", "")
@@ -24,6 +27,7 @@ def _pin_xdist_worker() -> None:
     if not worker.startswith("gw") or not hasattr(os, "sched_setaffinity"):
         return
     available = sorted(os.sched_getaffinity(0))
+    ALL_CORES.update(available)
     if 1 < count <= len(available):
         os.sched_setaffinity(0, {available[int(worker[2:]) % len(available)]})
 

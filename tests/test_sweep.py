@@ -86,12 +86,21 @@ def test_sweep_with_a_killed_worker_equals_a_clean_sweep(tmp_path: Path) -> None
 def test_sweep_on_a_local_ray(tmp_path: Path) -> None:
     ray = pytest.importorskip("ray")
     grid = {**GRID, "algos": ["bc"], "run": {"steps": 40, "chunk": 20, "eval_episodes": 3}}
+    # a local Ray cluster is several processes (GCS, raylet, workers): not all on the one core
+    # this test worker is pinned to (conftest)
+    from conftest import ALL_CORES
+
+    pinned = os.sched_getaffinity(0) if ALL_CORES else None
+    if pinned is not None:
+        os.sched_setaffinity(0, ALL_CORES)
     try:
         report = run_sweep(
             SweepConfig.from_dict(grid), tmp_path, ray_address="local", progress_bar=False
         )
     finally:
         ray.shutdown()
+        if pinned is not None:
+            os.sched_setaffinity(0, pinned)
     assert report["done"] == ["projectile/bc/seed0"] and report["failed"] == {}
     result = json.loads((tmp_path / "projectile" / "bc" / "seed0" / "result.json").read_text())
     assert result["algo"] == "bc" and result["seeds"] == [0]
