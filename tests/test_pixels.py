@@ -305,3 +305,15 @@ def test_every_pixel_algorithm_learns_and_evaluates(
     assert (
         json.loads((tmp_path / algo / "dataset.json").read_text())["env_id"] == "vaco/DMCPixels-v0"
     )
+
+
+def test_pixel_rewards_stay_raw_even_for_hopper(tmp_path: Path) -> None:
+    """dm_control's hopper is not D4RL's Hopper: no IQL locomotion scaling on pixels."""
+    from vaco.data.preprocess import fit_preprocessing
+
+    folder = tmp_path / "main" / "hopper_hop" / "medium" / "64px"
+    write_vd4rl_npz(folder, episodes(64, rows=(5, 6)))
+    ds = read_vd4rl(folder)
+    assert ds.info.env_id == "dm_control/hopper-hop-v0"
+    prep = fit_preprocessing(ds, normalize_states=True, reward_mode="auto")
+    assert prep.reward_mode == "none" and prep.obs_mean == []

@@ -97,6 +97,8 @@ def resolve_reward_mode(mode: str, dataset: Dataset | PixelDataset) -> str:
         )
     if mode != "auto":
         return mode
+    if isinstance(dataset, PixelDataset):  # DeepMind Control from pixels: raw rewards (DrQ+BC)
+        return "none"
     family = None
     for name in (dataset.info.env_id, dataset.info.name):
         family = family or env_family(name)
