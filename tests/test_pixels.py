@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections import deque
 from pathlib import Path
 
@@ -205,6 +206,32 @@ def test_rendered_dmc_step() -> None:
     np.testing.assert_array_equal(obs[:6], first[3:])  # the stack moved on by one frame
     assert 0.0 <= reward <= 2.0 and not terminated and not truncated  # 2 repeats, each <= 1
     assert obs.std() > 0  # a picture, not a blank buffer
+
+
+def test_a_failing_gl_backend_is_one_line_that_names_the_others(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    from vaco.envs.dmc import working_backends
+
+    if working_backends(("osmesa",)):
+        pytest.skip("OSMesa renders here, so it cannot stand for a failing backend")
+    env = {**os.environ, "MUJOCO_GL": "osmesa"}
+    args = ["data", "record", "walker_walk", "--pixels", "16", "--size", "5"]
+    done = subprocess.run(
+        [sys.executable, "-m", "vaco.cli", *args, "--out", str(tmp_path / "out")],
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2
+    (line,) = done.stderr.strip().splitlines()  # no tracebacks from the failed GL context
+    assert "rendering failed with MUJOCO_GL=osmesa" in line
+    assert "tried egl, osmesa, glfw" in line and "set MUJOCO_GL=egl" in line
+    assert not (tmp_path / "out").exists()
 
 
 def test_pixels_and_robotics_extras_install_together() -> None:

@@ -53,11 +53,28 @@ def working_backends(backends: tuple[str, ...] = BACKENDS) -> list[str]:
     )
     found = []
     for backend in backends:
-        env = {**os.environ, "MUJOCO_GL": backend}
+        # dm_control sets PYOPENGL_PLATFORM to the backend it loaded: drop it, or every probe
+        # would try the backend that just failed
+        env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+        env["MUJOCO_GL"] = backend
         done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True)
         if done.returncode == 0:
             found.append(backend)
     return found
+
+
+def _quiet_failed_context() -> None:
+    """A GL context that never came up still runs its destructor and exit hook, which fail
+    again and print tracebacks after vaco's one-line error; drop those two reports only."""
+    previous = sys.unraisablehook
+
+    def hook(report: Any) -> None:
+        where = f"{report.object!r} {report.err_msg or ''}"
+        if "ContextBase" in where or "_free_at_exit" in where:
+            return
+        previous(report)
+
+    sys.unraisablehook = hook
 
 
 def parse_task(task: str) -> tuple[str, str]:
@@ -104,6 +121,7 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
         try:
             image = self._env.physics.render(self.size, self.size, camera_id=self.camera_id)
         except Exception as exc:  # the GL backend fails at the first render
+            _quiet_failed_context()
             backend = os.environ.get("MUJOCO_GL")
             works = working_backends()
             hint = (
@@ -113,7 +131,8 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
             )
             raise VacoError(
                 f"rendering failed with MUJOCO_GL={backend} ({exc.__class__.__name__}: {exc}); "
-                f"tried {', '.join(BACKENDS)}: {', '.join(works) or 'none'} work; {hint}"
+                f"tried {', '.join(BACKENDS)}: {', '.join(works) or 'none'} "
+                f"{'works' if len(works) == 1 else 'work'}; {hint}"
             ) from exc
         return np.ascontiguousarray(image.transpose(2, 0, 1))
 
