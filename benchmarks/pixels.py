@@ -31,7 +31,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import h5py
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -43,7 +42,7 @@ from vaco.algos.pixels import PixelAlgorithm, random_shift
 from vaco.data.dataset import DatasetInfo
 from vaco.data.pixels import EpisodeRows, from_episodes
 from vaco.data.sampling import PixelArrays, pixel_device_arrays, sample_pixel_batch
-from vaco.data.vd4rl import read_vd4rl
+from vaco.data.vd4rl import read_vd4rl, write_vd4rl_hdf5
 from vaco.provenance import machine_id
 from vaco.run import Carry
 from vaco.train import make_chunk
@@ -81,20 +80,18 @@ def blob_frames(rng: np.random.Generator, rows: int, size: int) -> np.ndarray:
 
 
 def write_shards(folder: Path, episodes: int, size: int, seed: int = 0) -> None:
-    """V-D4RL's 84px layout: shards of whole 501-row episodes, gzip-compressed."""
+    """V-D4RL's 84px layout (`vaco.data.vd4rl.write_vd4rl_hdf5`): shards of whole 501-row
+    episodes, gzip-compressed."""
     rng = np.random.default_rng(seed)
-    step_type = np.r_[0, np.ones(ROWS - 2), 2]
     for shard in range(0, episodes, EPISODES_PER_SHARD):
-        count = min(EPISODES_PER_SHARD, episodes - shard)
-        obs = np.concatenate([blob_frames(rng, ROWS, size) for _ in range(count)])
-        actions = rng.uniform(-1, 1, (count * ROWS, 6)).astype(np.float32)
-        actions[::ROWS] = 0.0
-        with h5py.File(folder / f"{shard // EPISODES_PER_SHARD}.hdf5", "w") as f:
-            f.create_dataset("observation", data=obs, compression="gzip")
-            f.create_dataset("action", data=actions, compression="gzip")
-            f.create_dataset("reward", data=rng.uniform(0, 1, count * ROWS).astype(np.float32))
-            f.create_dataset("discount", data=np.ones(count * ROWS, np.float32))
-            f.create_dataset("step_type", data=np.tile(step_type, count))
+        rows = []
+        for k in range(min(EPISODES_PER_SHARD, episodes - shard)):
+            actions = rng.uniform(-1, 1, (ROWS, 6)).astype(np.float32)
+            actions[0] = 0.0
+            rewards = rng.uniform(0, 1, ROWS).astype(np.float32)
+            frames = blob_frames(rng, ROWS, size)
+            rows.append(EpisodeRows(frames, actions, rewards, np.ones(ROWS, np.float32), str(k)))
+        write_vd4rl_hdf5(rows, folder / f"{shard // EPISODES_PER_SHARD}.hdf5")
 
 
 def synthetic_pixels(episodes: int, rows: int, size: int, seed: int = 0) -> PixelArrays:

@@ -62,14 +62,14 @@ def pixel_sanity_report(dataset: PixelDataset, max_rows: int = 20_000) -> dict[s
     n = dataset.n_transitions
     rows = np.sort(rng.choice(n, size=min(n, max_rows), replace=False))
     frames = dataset.frames
-    now = frames[dataset.frame_index[rows]].astype(np.float32)
+    newest = frames[dataset.frame_index[rows]]
+    now = newest.astype(np.float32)
     nxt = frames[dataset.frame_index[rows] + 1].astype(np.float32)
     other = frames[rng.integers(0, len(frames), len(rows))].astype(np.float32)
     adjacent = float(np.abs(nxt - now).mean())
     random_pair = float(np.abs(other - now).mean()) + 1e-12
     coherence = 1.0 - adjacent / random_pair
-    flat = dataset.frames[dataset.frame_index[rows]].reshape(len(rows), -1)
-    distinct = len({row.tobytes() for row in flat}) / len(rows)
+    distinct = len({row.tobytes() for row in newest.reshape(len(rows), -1)}) / len(rows)
     x = _pooled(dataset.observations(rows))
     y = dataset.actions[rows].astype(np.float64)
     r2 = _held_out_r2(x, y, rng)

@@ -7,7 +7,7 @@ reads them, holding each episode's frames back to back. Transition ``t`` goes fr
 frame and the ``stack - 1`` frames before it. Near an episode's start, the stack repeats the
 episode's first frame (``first_frame[t]``), as DrQ+BC's loader fills its deque. So a
 100k-transition 84px dataset costs its frames (about 2.1 GB), not three copies of a stacked
-observation and three more of the next one. `stack_indices` gives the frame indices of a stack
+observation and three more of the next one. `gather_stacks` builds stacks from frame indices
 with NumPy or inside compiled code (`vaco.data.sampling.sample_pixel_batch`).
 
 `from_episodes` converts episodes in V-D4RL's row convention, where row ``t`` holds frame
@@ -51,6 +51,13 @@ def stack_indices(newest: Any, first: Any, stack: int, xp: Any = np) -> Any:
     below at the episode's ``first`` frame. ``xp`` is ``numpy`` or ``jax.numpy``."""
     offsets = xp.arange(stack - 1, -1, -1)
     return xp.maximum(newest[:, None] - offsets[None, :], first[:, None])
+
+
+def gather_stacks(frames: Any, newest: Any, first: Any, stack: int, xp: Any = np) -> Any:
+    """The stacks whose newest frames are ``newest``: (len(newest), C * stack, H, W), with
+    NumPy or inside compiled code (``xp=jax.numpy``)."""
+    _, c, h, w = frames.shape
+    return frames[stack_indices(newest, first, stack, xp)].reshape(-1, c * stack, h, w)
 
 
 @dataclass(frozen=True)
@@ -106,12 +113,13 @@ class PixelDataset(Episodes):
     def observations(self, rows: np.ndarray) -> np.ndarray:
         """The stacked observations of ``rows``, (len(rows), C * stack, H, W) uint8 (a copy:
         for checks and evaluation, never the training batch)."""
-        idx = stack_indices(self.frame_index[rows], self.first_frame[rows], self.stack)
-        return self.frames[idx].reshape(len(rows), *self.obs_shape)
+        return gather_stacks(
+            self.frames, self.frame_index[rows], self.first_frame[rows], self.stack
+        )
 
     def next_observations(self, rows: np.ndarray) -> np.ndarray:
-        idx = stack_indices(self.frame_index[rows] + 1, self.first_frame[rows], self.stack)
-        return self.frames[idx].reshape(len(rows), *self.obs_shape)
+        newest = self.frame_index[rows] + 1
+        return gather_stacks(self.frames, newest, self.first_frame[rows], self.stack)
 
     def summary(self) -> dict[str, Any]:
         """The facts `vaco data info` prints."""

@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 
 from vaco.data.dataset import Dataset
-from vaco.data.pixels import PixelDataset, stack_indices
+from vaco.data.pixels import PixelDataset, gather_stacks
 
 
 class Batch(NamedTuple):
@@ -83,16 +83,11 @@ def sample_pixel_batch(data: PixelArrays, key: jax.Array, batch_size: int, stack
     n = data.rewards.shape[0]
     idx = jax.random.randint(key, (batch_size,), 0, n)
     newest, first = data.frame_index[idx], data.first_frame[idx]
-    _, c, h, w = data.frames.shape
-
-    def stacks(frame: jax.Array) -> jax.Array:
-        return data.frames[stack_indices(frame, first, stack, jnp)].reshape(-1, c * stack, h, w)
-
     return Batch(
-        observations=stacks(newest),
+        observations=gather_stacks(data.frames, newest, first, stack, jnp),
         actions=data.actions[idx],
         rewards=data.rewards[idx],
-        next_observations=stacks(newest + 1),
+        next_observations=gather_stacks(data.frames, newest + 1, first, stack, jnp),
         terminals=data.terminals[idx],
     )
 
