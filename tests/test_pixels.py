@@ -219,7 +219,9 @@ def test_a_failing_gl_backend_is_one_line_that_names_the_others(tmp_path: Path) 
 
     if working_backends(("osmesa",)):
         pytest.skip("OSMesa renders here, so it cannot stand for a failing backend")
-    env = {**os.environ, "MUJOCO_GL": "osmesa"}
+    # a user's shell, not this process (whose dm_control set PYOPENGL_PLATFORM for egl)
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+    env["MUJOCO_GL"] = "osmesa"
     args = ["data", "record", "walker_walk", "--pixels", "16", "--size", "5"]
     done = subprocess.run(
         [sys.executable, "-m", "vaco.cli", *args, "--out", str(tmp_path / "out")],

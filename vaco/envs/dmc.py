@@ -13,6 +13,7 @@ sets ``egl`` unless the user set one. When rendering fails, the error says which
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -38,7 +39,12 @@ def dm_control_suite() -> Any:
     try:
         from dm_control import suite
     except ImportError as exc:
-        raise VacoError(f"pixel environments need dm_control ({exc}); {EXTRA}") from exc
+        if importlib.util.find_spec("dm_control") is None:
+            raise VacoError(f"pixel environments need dm_control; {EXTRA}") from exc
+        raise VacoError(  # installed, but its GL platform would not load
+            f"dm_control could not load its renderer ({exc}); check MUJOCO_GL and "
+            f"PYOPENGL_PLATFORM (backends: {', '.join(BACKENDS)})"
+        ) from exc
     except RuntimeError as exc:  # dm_control refuses an unknown MUJOCO_GL at import
         raise VacoError(f"MUJOCO_GL: {exc}; use one of {', '.join(BACKENDS)}") from exc
     return suite
