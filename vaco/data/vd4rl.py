@@ -44,8 +44,6 @@ PROTOCOL: dict[str, Any] = {"action_repeat": 2, "frame_stack": FRAME_STACK, "cam
 """V-D4RL's environment settings (DrQ+BC's ``dmc.make``; quadruped uses camera 2)."""
 NPZ_KEYS = ("image", "action", "reward", "discount", "is_first", "is_last")
 HDF5_KEYS = ("observation", "action", "reward", "discount", "step_type")
-TIERS = ("random", "medium_replay", "medium", "expert", "medium_expert")
-"""V-D4RL's dataset folders under ``main/TASK/``."""
 DMC_DOMAINS = (
     "acrobot", "ball_in_cup", "cartpole", "cheetah", "dog", "finger", "fish", "hopper",
     "humanoid", "humanoid_CMU", "lqr", "manipulator", "pendulum", "point_mass", "quadruped",
