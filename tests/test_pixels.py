@@ -269,8 +269,85 @@ def test_record_a_random_pixel_tier(tmp_path: Path, capsys: pytest.CaptureFixtur
     ds = read_vd4rl(folder)  # one episode, cut at 20 actions, in V-D4RL's layout
     assert ds.n_transitions == 20 and ds.obs_shape == (9, 16, 16) and ds.info.tier == "random"
     assert ds.info.extra["recorded"]["seed"] == 3 and ds.timeouts[-1] == 1.0
-    assert main([*args[:3], "--tiers", "medium", "--pixels", "16", "--out", str(tmp_path)]) == 2
-    assert "random tier only" in capsys.readouterr().err
+    assert main([*args, "--policy", "p.npz", "--out", str(tmp_path / "p")]) == 2
+    assert "drop --policy" in capsys.readouterr().err
+    assert main([*args, "--tiers", "good", "--out", str(tmp_path / "g")]) == 2
+    assert "unknown pixel tier" in capsys.readouterr().err
+    assert not (tmp_path / "g").exists() and not (tmp_path / "p").exists()
+
+
+def test_state_env_sees_the_pixel_env_s_state() -> None:
+    """vaco/dmc-TASK-v0 steps the task as PixelEnv does, observing the flattened state."""
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    from vaco.envs import state_env_id
+    from vaco.envs.dmc import PixelEnv
+    from vaco.evaluate import make_env
+
+    states, pixels = make_env(state_env_id("cartpole_balance")), PixelEnv("cartpole_balance", 16)
+    try:
+        s, _ = states.reset(seed=5)
+        pixels.reset(seed=5)
+        np.testing.assert_array_equal(s, pixels.state())
+        assert s.shape == states.observation_space.shape == (5,) and s.dtype == np.float32
+        for a in np.linspace(-1, 1, 7):
+            s, r, term, trunc, _ = states.step(np.array([a], np.float32))
+            _, r_px, *_ = pixels.step(np.array([a], np.float32))
+            np.testing.assert_array_equal(s, pixels.state())
+            assert r == r_px and 0.0 <= r <= 2.0 and not (term or trunc)  # 2 repeats
+    finally:
+        states.close()
+        pixels.close()
+
+
+def test_record_medium_and_expert_pixel_tiers_from_a_state_sac(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A tiny SAC on cartpole's states gives the medium and expert snapshots; their tiers,
+    and medium-expert (their episodes, in order), are frames with the returns beside them."""
+    reason = _renders()
+    if reason:
+        pytest.skip(reason)
+    from vaco.behaviour.sac import SACConfig
+    from vaco.cli import print_recorded
+    from vaco.data.record_pixels import record_pixel_sac_tiers
+
+    sac = SACConfig(hidden=16, learning_starts=256, snapshot_every=300, eval_episodes=1)
+    tiers = ["medium", "expert", "medium-expert"]
+    folders = record_pixel_sac_tiers(
+        "cartpole_balance",
+        tiers,
+        tmp_path,
+        1,
+        16,
+        sac_steps=600,
+        reference_episodes=1,
+        sac_config=sac,
+        max_steps=15,
+    )
+    print_recorded(folders["medium"], read_vd4rl(folders["medium"]))
+    out = capsys.readouterr().out
+    assert "behaviour medium:" in out and "deterministic" in out and "frames cohere" in out
+    read = {
+        t: read_vd4rl(tmp_path / "cartpole_balance" / t / "16px")
+        for t in ("medium", "expert", "medium_expert")
+    }
+    manifest = json.loads(next((tmp_path / "behaviour").rglob("manifest.json")).read_text())
+    for tier in ("medium", "expert"):
+        ds = read[tier]
+        assert ds.n_transitions == 15 and ds.info.tier == tier
+        assert ds.info.extra["behaviour_returns"][tier]["sampled"] == manifest[tier]["return"]
+        assert (
+            f"after {manifest[tier]['step']} steps" in ds.info.extra["recorded"]["behaviour"][tier]
+        )
+    both = read["medium_expert"]
+    assert both.n_transitions == 30 and set(both.info.extra["behaviour_returns"]) == {
+        "medium",
+        "expert",
+    }
+    np.testing.assert_array_equal(both.actions[:15], read["medium"].actions)
+    np.testing.assert_array_equal(both.actions[15:], read["expert"].actions)
 
 
 PIXEL_ALGOS = ("bc", "td3bc", "iql", "vaco")
@@ -281,18 +358,17 @@ LOSSES = {"bc": "bc_loss", "td3bc": "critic_loss", "iql": "critic_loss", "vaco":
 @pytest.fixture(scope="module")
 def recorded_pixels(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A tiny walker-walk tier that vaco records: 24px frames, episodes cut at 40 actions,
-    a fixed policy of the pooled frames (so BC has something to fit) plus noise."""
+    a fixed policy of the state (which the frames show, so BC has something to fit) plus
+    noise."""
     reason = _renders()
     if reason:
         pytest.skip(reason)
     from vaco.data.record_pixels import record_pixel_tier
 
-    weights = np.random.default_rng(0).normal(0, 1, (6, 9 * 16))
+    weights = np.random.default_rng(0).normal(0, 0.5, (6, 24))
 
-    def policy(obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        c, h, w = obs.shape
-        pooled = obs.reshape(c, 4, h // 4, 4, w // 4).mean(axis=(2, 4)).reshape(-1) / 255 - 0.5
-        return np.tanh(2 * weights @ pooled) + rng.normal(0, 0.05, 6)
+    def policy(state: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return np.tanh(weights @ state) + rng.normal(0, 0.05, 6)
 
     out = tmp_path_factory.mktemp("pixels")
     return record_pixel_tier(

@@ -362,7 +362,9 @@ class Record:
     """Continue the SAC run in OUT/behaviour."""
     pixels: int | None = None
     """Render ENV_ID, a DeepMind Control task (walker_walk), to frames of this many pixels and
-    write V-D4RL's 84px layout to OUT/TASK/TIER/NNpx (the random tier only, so far)."""
+    write V-D4RL's 84px layout to OUT/TASK/TIER/NNpx; tiers random, medium, expert and
+    medium-expert, the last three from a SAC run on the task's states (--sac-steps, kept in
+    OUT/behaviour/TASK, continued with --resume)."""
 
     def main(self) -> int:
         from vaco.data import write_hdf5, zoo
@@ -409,21 +411,33 @@ class Record:
         return 0
 
     def record_pixels(self) -> int:
-        from vaco.data.record_pixels import record_pixel_tier
+        from vaco.behaviour.sac import SACConfig
+        from vaco.data.record_pixels import record_pixel_sac_tiers
         from vaco.data.vd4rl import read_vd4rl
 
-        if self.tiers != "random" or self.policy is not None:
+        if self.policy is not None:
             raise VacoError(
-                "--pixels records the random tier only: vaco has no behaviour policies for the "
-                "DeepMind Control tasks yet (use V-D4RL's own files for medium and expert)"
+                "--pixels records its own behaviour policies (SAC on the task's states); "
+                "drop --policy"
             )
         size, pixels = self.size or 100_000, self.pixels or 84
         episodes = -(-size // 500)  # V-D4RL's episodes: 500 actions each; below 500, one cut
         cut = size if size < 500 else None
-        folder = record_pixel_tier(
-            self.env_id, "random", self.out, episodes, pixels, seed=self.seed, max_steps=cut
+        folders = record_pixel_sac_tiers(
+            self.env_id,
+            [t for t in self.tiers.split(",") if t],
+            self.out,
+            episodes,
+            pixels,
+            self.seed,
+            self.sac_steps,
+            reference_episodes=self.reference_episodes,
+            sac_config=SACConfig.for_steps(self.sac_steps, self.sac_hidden),
+            resume=self.resume,
+            max_steps=cut,
         )
-        print_recorded(folder, read_vd4rl(folder))
+        for folder in folders.values():
+            print_recorded(folder, read_vd4rl(folder))
         return 0
 
 

@@ -138,6 +138,11 @@ def _info(folder: Path, layout: str, size: int, recorded: dict[str, Any]) -> Dat
             **PROTOCOL,
             "eval_env": eval_env,
             **({"recorded": recorded} if recorded else {}),
+            **(
+                {"behaviour_returns": recorded["behaviour_returns"]}
+                if "behaviour_returns" in recorded
+                else {}
+            ),
         },
     )
 

@@ -51,7 +51,7 @@ _NAME = re.compile(
 
 
 def entry_dir(env_id: str, zoo_dir: Path = ZOO_DIR) -> Path:
-    return zoo_dir / env_id.lower()
+    return zoo_dir / env_id.lower().replace("/", "_")
 
 
 def entries(zoo_dir: Path = ZOO_DIR) -> dict[str, dict[str, Any]]:

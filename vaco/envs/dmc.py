@@ -94,8 +94,88 @@ def parse_task(task: str) -> tuple[str, str]:
     return domain, rest
 
 
+class _Task:
+    """One loaded suite task: actions in [-1, 1] scaled to its bounds, each repeated
+    ``action_repeat`` simulator steps with the rewards summed, and its state observation
+    flattened (dm_control's dict of arrays, in the order the task returns them)."""
+
+    def __init__(self, task: str, action_repeat: int, seed: int) -> None:
+        suite = dm_control_suite()
+        domain, name = parse_task(task)
+        if (domain, name) not in suite.ALL_TASKS:
+            raise VacoError(f"{task}: not a dm_control suite task; see dm_control.suite.ALL_TASKS")
+        self.domain, self.name = domain, f"{domain}_{name}"
+        self.action_repeat = action_repeat
+        self.env = suite.load(domain, name, task_kwargs={"random": seed}, visualize_reward=False)
+        spec = self.env.action_spec()
+        self.low, self.high = spec.minimum.astype(np.float64), spec.maximum.astype(np.float64)
+        self.action_dim = int(spec.shape[0])
+        self.state_dim = sum(int(np.prod(v.shape)) for v in self.env.observation_spec().values())
+        self.state = np.zeros(self.state_dim, np.float32)
+
+    def _keep(self, step: Any) -> None:
+        self.state = np.concatenate(
+            [np.asarray(v, np.float32).reshape(-1) for v in step.observation.values()]
+        )
+
+    def reset(self, seed: int | None) -> None:
+        if seed is not None:  # dm_control's tasks draw their initial states from task.random
+            self.env.task.random.seed(seed % 2**32)
+        self._keep(self.env.reset())
+
+    def step(self, action: np.ndarray) -> tuple[float, bool, bool]:
+        """(summed reward, terminated, truncated) after ``action_repeat`` simulator steps."""
+        a = np.clip(np.asarray(action, np.float64), -1.0, 1.0)
+        scaled = self.low + (a + 1.0) * 0.5 * (self.high - self.low)
+        reward, step = 0.0, None
+        for _ in range(self.action_repeat):
+            step = self.env.step(scaled)
+            reward += float(step.reward or 0.0)
+            if step.last():
+                break
+        assert step is not None
+        self._keep(step)
+        terminated = bool(step.last() and step.discount == 0.0)
+        return reward, terminated, bool(step.last()) and not terminated
+
+    def close(self) -> None:
+        """Free the renderer now, not in ``__del__`` at interpreter exit."""
+        self.env.close()
+
+
+class StateEnv(gym.Env[np.ndarray, np.ndarray]):
+    """One DeepMind Control task observed through its state vector (float32, dm_control's
+    observations flattened), with the same action repeat, action scale and episode length
+    as `PixelEnv`: what vaco trains its behaviour policies on before recording frames."""
+
+    def __init__(
+        self, task: str, action_repeat: int = PROTOCOL["action_repeat"], seed: int = 0
+    ) -> None:
+        self._task = _Task(task, action_repeat, seed)
+        self.task, self.action_dim = self._task.name, self._task.action_dim
+        dim = self._task.state_dim
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        del options
+        super().reset(seed=seed)
+        self._task.reset(seed)
+        return self._task.state.copy(), {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        reward, terminated, truncated = self._task.step(action)
+        return self._task.state.copy(), reward, terminated, truncated, {}
+
+    def close(self) -> None:
+        self._task.close()
+
+
 class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
-    """One DeepMind Control task, observed as a stack of rendered frames (a Gymnasium env)."""
+    """One DeepMind Control task, observed as a stack of rendered frames (a Gymnasium env).
+    ``state()`` is the task's state vector at the same step, as `StateEnv` observes it."""
 
     def __init__(
         self,
@@ -106,17 +186,10 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
         camera_id: int | None = None,
         seed: int = 0,
     ) -> None:
-        suite = dm_control_suite()
-        domain, name = parse_task(task)
-        if (domain, name) not in suite.ALL_TASKS:
-            raise VacoError(f"{task}: not a dm_control suite task; see dm_control.suite.ALL_TASKS")
-        self.task = f"{domain}_{name}"
+        self._task = _Task(task, action_repeat, seed)
+        self.task, self.action_dim = self._task.name, self._task.action_dim
         self.size, self.action_repeat, self.stack = size, action_repeat, stack
-        self.camera_id = CAMERAS.get(domain, 0) if camera_id is None else camera_id
-        self._env = suite.load(domain, name, task_kwargs={"random": seed}, visualize_reward=False)
-        spec = self._env.action_spec()
-        self._low, self._high = spec.minimum.astype(np.float64), spec.maximum.astype(np.float64)
-        self.action_dim = int(spec.shape[0])
+        self.camera_id = CAMERAS.get(self._task.domain, 0) if camera_id is None else camera_id
         self.observation_shape = (3 * stack, size, size)
         self.observation_space = gym.spaces.Box(0, 255, self.observation_shape, np.uint8)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
@@ -125,7 +198,7 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
     def frame(self) -> np.ndarray:
         """The current frame, (3, size, size) uint8."""
         try:
-            image = self._env.physics.render(self.size, self.size, camera_id=self.camera_id)
+            image = self._task.env.physics.render(self.size, self.size, camera_id=self.camera_id)
         except Exception as exc:  # the GL backend fails at the first render
             _quiet_failed_context()
             backend = os.environ.get("MUJOCO_GL")
@@ -145,15 +218,17 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
     def observation(self) -> np.ndarray:
         return np.concatenate(self._frames, axis=0)
 
+    def state(self) -> np.ndarray:
+        """The state vector of the current step (float32)."""
+        return self._task.state.copy()
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """A new episode's observation: its first frame, repeated ``stack`` times."""
         del options
         super().reset(seed=seed)
-        if seed is not None:  # dm_control's tasks draw their initial states from task.random
-            self._env.task.random.seed(seed % 2**32)
-        self._env.reset()
+        self._task.reset(seed)
         first = self.frame()
         self._frames.extend([first] * self.stack)
         return self.observation(), {}
@@ -161,19 +236,9 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """(observation, summed reward, terminated, truncated, info) after ``action_repeat``
         simulator steps."""
-        a = np.clip(np.asarray(action, np.float64), -1.0, 1.0)
-        scaled = self._low + (a + 1.0) * 0.5 * (self._high - self._low)
-        reward, step = 0.0, None
-        for _ in range(self.action_repeat):
-            step = self._env.step(scaled)
-            reward += float(step.reward or 0.0)
-            if step.last():
-                break
-        assert step is not None
+        reward, terminated, truncated = self._task.step(action)
         self._frames.append(self.frame())
-        terminated = bool(step.last() and step.discount == 0.0)
-        return self.observation(), reward, terminated, bool(step.last()) and not terminated, {}
+        return self.observation(), reward, terminated, truncated, {}
 
     def close(self) -> None:
-        """Free the renderer now, not in ``__del__`` at interpreter exit."""
-        self._env.close()
+        self._task.close()
