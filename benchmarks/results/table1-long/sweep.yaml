@@ -1,0 +1,26 @@
+name: table1-long
+datasets:
+- spec: datasets/Hopper-v5-medium-expert.hdf5
+  env: null
+algos:
+- label: bc
+  algo: bc
+  options: {}
+- label: iql
+  algo: iql
+  options: {}
+- label: vaco
+  algo: vaco
+  options: {}
+seeds:
+- 0
+- 1
+run:
+  steps: 200000
+  chunk: 1000
+  eval_every: 20000
+  eval_episodes: 10
+  final_eval_episodes: 50
+options: {}
+overrides: {}
+out: benchmarks/results/table1-long
