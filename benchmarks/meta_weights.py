@@ -25,6 +25,7 @@ from benchmarks.common import RESULTS, write_result
 from vaco.analysis.weights import pearson, plot_study, spearman, study_run
 from vaco.data import load_dataset
 from vaco.envs import projectile
+from vaco.io import read_assignments
 from vaco.run import RunConfig
 from vaco.train import train
 
@@ -41,7 +42,7 @@ def main() -> None:
     parser.add_argument("--workdir", default="runs/meta-weights")
     args = parser.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
-    options = dict(kv.split("=", 1) for kv in args.set)
+    options = read_assignments(args.set)
     out = Path(args.workdir) / args.tag
     shutil.rmtree(out, ignore_errors=True)
     result = train(

@@ -24,6 +24,7 @@ import numpy as np
 from benchmarks.common import write_result
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
+from vaco.io import read_assignments
 from vaco.run import RunConfig
 from vaco.train import train
 
@@ -104,7 +105,7 @@ def main() -> None:
     parser.add_argument("--workdir", default="runs/projectile-bench")
     args = parser.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
-    options = dict(kv.split("=", 1) for kv in args.set)
+    options = read_assignments(args.set)
     rows = []
     for algo in args.algos.split(","):
         row = run_algo(

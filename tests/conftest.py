@@ -54,7 +54,7 @@ def pytest_sessionfinish(session: pytest.Session) -> None:
         shutil.rmtree(_OWN_CACHE, ignore_errors=True)
 
 
-TINY = {"hidden": "32", "batch_size": "64"}
+TINY = {"hidden": 32, "batch_size": 64}
 
 
 def write_d4rl_file(

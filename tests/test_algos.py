@@ -94,7 +94,7 @@ def test_meta_inputs_select_and_standardise() -> None:
     assert x.shape == (4, 7) and float(jnp.std(x[:, -1])) == pytest.approx(1.0, abs=1e-4)
     with pytest.raises(VacoError, match="needs the critic's V"):
         meta_inputs(batch, q, with_adv)
-    algo = make_algorithm("vaco", 3, 2, {"hidden": "8", "meta_use_advantage": "true"})
+    algo = make_algorithm("vaco", 3, 2, {"hidden": 8, "meta_use_advantage": True})
     state = algo.init(jax.random.PRNGKey(0))
     assert algo.weights_for(state, batch).shape == (4,)
 
@@ -204,8 +204,12 @@ def test_hypergradient_matches_central_finite_differences() -> None:
 
 
 def test_configs_and_overrides() -> None:
-    cfg = make_config("vaco", {"meta_lr": "1e-4", "normalize_weights": "false"})
+    # YAML 1.1 reads 1e-4 as a string: a float field takes it; nothing else is converted
+    cfg = make_config("vaco", {"meta_lr": "1e-4", "normalize_weights": False, "meta_steps": 2})
     assert cfg.meta_lr == 1e-4 and cfg.normalize_weights is False  # type: ignore[attr-defined]
+    assert make_config("bc", {"lr": 1}).lr == 1.0 and isinstance(
+        make_config("bc", {"lr": 1}).lr, float
+    )
     assert make_config("vaco-no-q").meta_use_q is False  # type: ignore[attr-defined]
     assert make_config("td3bc").normalize_states is True
     defaults = make_config("iql")
@@ -218,8 +222,11 @@ def test_configs_and_overrides() -> None:
     ) == (256, 3, 3e-4, 1e-5, 0.99)
     with pytest.raises(VacoError, match="unknown option 'nope'"):
         make_config("vaco", {"nope": 1})
-    with pytest.raises(VacoError, match="not a valid float"):
-        make_config("vaco", {"meta_lr": "fast"})
+    for field, wrong in [("meta_lr", "fast"), ("normalize_weights", "false"), ("hidden", True)]:
+        with pytest.raises(VacoError, match=f"option {field}=.* for vaco must be of type"):
+            make_config("vaco", {field: wrong})
+    with pytest.raises(VacoError, match="unknown meta_output 'huge'"):
+        make_config("vaco", {"meta_output": "huge"})
     with pytest.raises(VacoError, match="unknown algorithm"):
         make_config("nope")
     with pytest.raises(VacoError, match="at least one input"):
@@ -230,7 +237,7 @@ def test_configs_and_overrides() -> None:
 
 @pytest.mark.parametrize("name", list(ALGORITHMS))
 def test_every_update_is_pure_and_finite(name: str) -> None:
-    algo = make_algorithm(name, 3, 2, {"hidden": "16", "batch_size": "8"})
+    algo = make_algorithm(name, 3, 2, {"hidden": 16, "batch_size": 8})
     state = algo.init(jax.random.PRNGKey(0))
     obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
     batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
@@ -248,9 +255,9 @@ def test_every_update_is_pure_and_finite(name: str) -> None:
 def test_iql_policy_dropout_trains_with_masks_and_acts_without() -> None:
     obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
     batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
-    tiny = {"hidden": "16", "batch_size": "8"}
+    tiny = {"hidden": 16, "batch_size": 8}
     plain = make_algorithm("iql", 3, 2, tiny)
-    dropped = make_algorithm("iql", 3, 2, {**tiny, "policy_dropout": "0.5"})
+    dropped = make_algorithm("iql", 3, 2, {**tiny, "policy_dropout": 0.5})
     state = plain.init(jax.random.PRNGKey(0))
     # the same parameters either way: dropout has none
     assert jax.tree_util.tree_structure(state) == jax.tree_util.tree_structure(
@@ -268,7 +275,7 @@ def test_iql_policy_dropout_trains_with_masks_and_acts_without() -> None:
     np.testing.assert_array_equal(dropped.act(masked, obs), dropped.act(masked, obs))
     np.testing.assert_array_equal(dropped.act(masked, obs), plain.act(masked, obs))
     with pytest.raises(VacoError, match="policy_dropout must be in"):
-        make_algorithm("iql", 3, 2, {"policy_dropout": "1.0"})
+        make_algorithm("iql", 3, 2, {"policy_dropout": 1.0})
     with pytest.raises(VacoError, match="needs a key"):
         dropped.policy.weighted_step(state.policy, batch, jnp.ones(8))
 
@@ -282,7 +289,7 @@ def _leaves_changed(before: object, after: object) -> bool:
 def test_every_phase_learns_on_a_repeated_batch(name: str) -> None:
     """A no-op update would pass the purity test; here each phase must move the networks it
     trains and lower its own loss on one batch seen 40 times."""
-    algo = make_algorithm(name, 3, 2, {"hidden": "16", "batch_size": "8"})
+    algo = make_algorithm(name, 3, 2, {"hidden": 16, "batch_size": 8})
     state = algo.init(jax.random.PRNGKey(0))
     obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
     batch = Batch(obs, jnp.tanh(obs[:, :2]), obs[:, 2], obs, jnp.zeros(8))
@@ -353,7 +360,7 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))
 
     def meta_after(options: dict[str, str], steps: int) -> list[jax.Array]:
-        algo = make_algorithm("vaco", 3, 2, {"hidden": "16", "batch_size": "8", **options})
+        algo = make_algorithm("vaco", 3, 2, {"hidden": 16, "batch_size": 8, **options})
         state = algo.init(jax.random.PRNGKey(0))
         bilevel = algo.phases(steps)[1]
         history = [state.meta.params]
@@ -365,9 +372,9 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     def same(a: object, b: object) -> bool:
         return all(jax.tree_util.tree_leaves(jax.tree_util.tree_map(jnp.array_equal, a, b)))
 
-    every = meta_after({"meta_every": "2"}, 3)
+    every = meta_after({"meta_every": 2}, 3)
     assert not same(every[0], every[1])  # step 0 updates the meta network
     assert same(every[1], every[2])  # step 1 does not
     assert not same(every[2], every[3])
-    once, twice = meta_after({}, 1), meta_after({"meta_steps": "2"}, 1)
+    once, twice = meta_after({}, 1), meta_after({"meta_steps": 2}, 1)
     assert not same(once[1], twice[1])

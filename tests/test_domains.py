@@ -110,7 +110,7 @@ def test_per_domain_conventions_resolve_into_the_run(ports: dict[str, str]) -> N
     assert (ant.config.expectile, ant.config.beta) == (0.9, 10.0)  # type: ignore[attr-defined]
     assert ant.prep.reward_shift == -1.0 and ant.ref == (0.0, 1.0)
     assert ant.eval_env is not None and ant.eval_env.kwargs["continuing_task"] is False
-    own = Run(RunConfig(algo="iql", dataset=ports["antmaze"], options={"expectile": "0.8"}))
+    own = Run(RunConfig(algo="iql", dataset=ports["antmaze"], options={"expectile": 0.8}))
     assert own.config.expectile == 0.8  # type: ignore[attr-defined]  # the run's own wins
     kitchen = Run(RunConfig(algo="vaco", dataset=ports["kitchen"], options=dict(TINY)))
     assert kitchen.eval_episodes == 10 and kitchen.ref == (0.0, 4.0)

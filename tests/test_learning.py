@@ -16,7 +16,7 @@ from vaco.export import NumpyPolicy
 from vaco.run import RunConfig
 from vaco.train import train
 
-SMALL = {"hidden": "64"}
+SMALL = {"hidden": 64}
 SEEDS = (0, 1, 2)
 
 
@@ -42,7 +42,7 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
             chunk=1000,
             eval_episodes=100,
             # CQL: 4 sampled actions per state for its penalty, not 10 (most of its cost)
-            options={**SMALL, **({"n_layers": "3", "n_actions": "4"} if algo == "cql" else {})},
+            options={**SMALL, **({"n_layers": 3, "n_actions": 4} if algo == "cql" else {})},
             tensorboard=False,
         )
         train(run, root / algo, progress_bar=False)

@@ -104,9 +104,9 @@ def test_paper_numbers_stand_beside_ours(tmp_path: Path) -> None:
     path = tmp_path / "hopper_medium-v2.hdf5"
     write_d4rl_file(path, [30, 30, 30], timeout_eps={0, 1, 2}, obs_dim=11, act_dim=3, next_obs=True)
     run = tmp_path / "runs" / "iql"
-    args = ["train", "--algo", "iql", "--dataset", str(path), "--env", "Hopper-v5", "--steps", "20"]
+    args = ["train", "iql", "--dataset", str(path), "--env", "Hopper-v5", "--steps", "20"]
     args += ["--chunk", "20", "--seeds", "0", "--eval-episodes", "2", "--no-tensorboard"]
-    assert main([*args, "--set", "hidden=16", "--out", str(run), "--quiet"]) == 0
+    assert main([*args, "--hidden", "16", "--out", str(run), "--quiet"]) == 0
     assert main(["report", str(tmp_path / "runs"), "--no-studies"]) == 0
     rows = list(csv.DictReader((tmp_path / "runs" / "report" / "scores.csv").open()))
     assert rows[0]["task"] == "hopper-medium" and float(rows[0]["paper"]) == 66.2

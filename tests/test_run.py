@@ -44,7 +44,7 @@ def test_algorithm_literals_are_checked_when_built() -> None:
     with pytest.raises(VacoError, match="unknown reward_mode"):
         make_config("iql", {"reward_mode": "scaled"})
     with pytest.raises(VacoError, match="batch_size must be at least 1"):
-        make_config("bc", {"batch_size": "0"})
+        make_config("bc", {"batch_size": 0})
 
 
 def test_seeds_spread_so_no_core_idles() -> None:

@@ -21,14 +21,13 @@ from vaco.algos import ALGORITHMS
 from vaco.cli import main
 from vaco.errors import VacoError
 
-TINY_SET = [arg for k, v in TINY.items() for arg in ("--set", f"{k}={v}")]
+TINY_SET = [arg for k, v in TINY.items() for arg in (f"--{k.replace('_', '-')}", str(v))]
 
 
 def _train(out: Path, algo: str, *extra: str, parallel: str = "vmap") -> int:
     return main(
         [
             "train",
-            "--algo",
             algo,
             "--steps",
             "40",
@@ -144,7 +143,6 @@ def test_eval_reproduces_final_evaluation(
 def test_resume_after_sigkill_matches_uninterrupted(tmp_path: Path) -> None:
     args = [
         "train",
-        "--algo",
         "vaco",
         "--steps",
         "3000",
@@ -204,7 +202,6 @@ def test_nan_in_data_is_caught_at_load(tmp_path: Path, capsys: pytest.CaptureFix
         main(
             [
                 "train",
-                "--algo",
                 "bc",
                 "--dataset",
                 str(path),
@@ -226,7 +223,6 @@ def test_diverging_learning_rate_is_caught(
     code = main(
         [
             "train",
-            "--algo",
             "iql",
             "--steps",
             "200",
@@ -239,8 +235,8 @@ def test_diverging_learning_rate_is_caught(
             "--quiet",
             "--no-tensorboard",
             *TINY_SET,
-            "--set",
-            "lr=1e30",
+            "--lr",
+            "1e30",
         ]
     )
     err = capsys.readouterr().err
@@ -270,16 +266,27 @@ def test_disk_full_is_reported(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
 
 
 def test_bad_cli_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["train", "--algo", "nope", "--out", str(tmp_path / "a"), "--quiet"]) == 2
-    assert "unknown algorithm 'nope'" in capsys.readouterr().err
+    assert main(["train", "nope", "--out", str(tmp_path / "a"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and "vaco-no-q" in err  # tyro lists the algorithms
+    cfg = tmp_path / "wrong.yaml"
+    cfg.write_text("algo: bc\noptions: {hiden: 16}\n")
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "w")]) == 2
+    assert "unknown option 'hiden' for bc" in capsys.readouterr().err
+    cfg.write_text("algo: bc\noptions: {hidden: 1.5}\n")
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "w")]) == 2
+    assert "hidden=1.5 for bc must be of type int" in capsys.readouterr().err
+    assert not (tmp_path / "w").exists()
     assert main(["train", "--resume", str(tmp_path / "missing"), "--quiet"]) == 2
     assert "no run to resume" in capsys.readouterr().err
     cfg = tmp_path / "c.yaml"
     cfg.write_text("algo: bc\nsteps: [1, 2\n")
     assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "b")]) == 2
     assert "not valid YAML" in capsys.readouterr().err
-    assert main(["train", "--algo", "vaco", "--list-options"]) == 0
-    assert "meta_adam_eps" in capsys.readouterr().out
+    assert main(["train", "vaco-no-q", "--help"]) == 0  # the algorithm's own fields
+    shown = capsys.readouterr().out
+    assert "--meta-adam-eps" in shown and "Adam epsilon of the meta network" in shown
+    assert "--no-meta-use-q" in shown and "--dataset" in shown
 
 
 def test_out_of_range_and_contradicting_flags_are_refused(
@@ -295,7 +302,7 @@ def test_out_of_range_and_contradicting_flags_are_refused(
     assert main(["train", "--resume", str(out), "--steps", "80", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "steps=80 (stored 40)" in err and "new --out" in err
-    assert main(["train", "--resume", str(out), "--set", "hidden=64", "--quiet"]) == 2
+    assert main(["train", "--resume", str(out), "--hidden", "64", "--quiet"]) == 2
     assert "options=" in capsys.readouterr().err
     # flags that agree with the stored run are fine
     assert main(["train", "--resume", str(out), "--steps", "40", "--quiet"]) == 0
@@ -365,7 +372,6 @@ def test_yaml_config_supplies_settings(tmp_path: Path) -> None:
 def test_processes_mode_matches_vmap(tmp_path: Path) -> None:
     common = [
         "train",
-        "--algo",
         "iql",
         "--steps",
         "60",
@@ -397,10 +403,10 @@ def test_collapsing_meta_weights_warn(tmp_path: Path, capsys: pytest.CaptureFixt
     # an unbounded output with a large meta learning rate collapses within a few chunks
     out = tmp_path / "collapse"
     args = ["--dataset", "projectile-medium-expert", "--no-tensorboard"]
-    args += ["--set", "meta_output=softplus", "--set", "meta_lr=1e-2"]
+    args += ["--meta-output", "softplus", "--meta-lr", "1e-2"]
     assert (
         main(
-            ["train", "--algo", "vaco", "--steps", "400", "--chunk", "100", "--seeds", "0"]
+            ["train", "vaco", "--steps", "400", "--chunk", "100", "--seeds", "0"]
             + ["--out", str(out), "--quiet", "--parallel", "vmap", *TINY_SET, *args]
         )
         == 0
@@ -418,7 +424,7 @@ def test_auto_hypergradient_is_measured_recorded_and_kept(
     from vaco.tuning import FORMS
 
     out = tmp_path / "auto"
-    assert _train(out, "vaco", "--no-tensorboard", "--set", "hypergradient=auto") == 0
+    assert _train(out, "vaco", "--no-tensorboard", "--hypergradient", "auto") == 0
     assert "hypergradient=auto chose" in capsys.readouterr().err
     stored = yaml.safe_load((out / "config.yaml").read_text())
     tuning = stored["tuning"]["hypergradient"]

@@ -10,13 +10,14 @@ texts), on top of a YAML file (``--config``) or, with ``--resume DIR``, the stor
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import json
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Union
 
 import tyro
 
@@ -46,25 +47,76 @@ def _print_table(result: dict[str, Any]) -> None:
         print(f"{what}: {result['success_mean']:.3f} ± {result['success_std']:.3f}")
 
 
-def parse_sets(items: Sequence[str]) -> dict[str, str]:
-    out = {}
-    for text in items:
-        if "=" not in text:
-            raise VacoError(f"--set takes FIELD=VALUE, got {text!r}")
-        key, value = text.split("=", 1)
-        out[key.strip()] = value.strip()
+_ALGO_TYPES: dict[str, type] = {}
+
+
+def algo_type(name: str) -> type:
+    """A subclass of algorithm ``name``'s config that stands for that name (presets share a
+    config class), documented by its summary: what its ``vaco train NAME`` subcommand parses."""
+    from vaco.algos import spec_of
+
+    if name not in _ALGO_TYPES:
+        spec = spec_of(name)
+        cls = dataclasses.make_dataclass(
+            name.replace("-", "_").title().replace("_", ""),
+            [],
+            bases=(spec.config_cls,),
+            frozen=True,
+        )
+        cls.__doc__ = f"{spec.summary} ({spec.config_cls.__name__})."
+        cls.algo_name = name  # type: ignore[attr-defined]
+        _ALGO_TYPES[name] = cls
+    return _ALGO_TYPES[name]
+
+
+def algo_choice(name: str, options: dict[str, Any] | None = None) -> Any:
+    """Algorithm ``name``'s config as its subcommand's type, with ``options`` applied."""
+    from vaco.algos import make_config
+
+    config = make_config(name, options)
+    return algo_type(name)(**{f.name: getattr(config, f.name) for f in dataclasses.fields(config)})
+
+
+def algo_subcommands() -> Any:
+    """One subcommand per algorithm name, each defaulting to that name's own config."""
+    from vaco.algos import ALGORITHMS
+
+    choices = [
+        Annotated[
+            algo_type(name),
+            tyro.conf.subcommand(
+                name, default=algo_choice(name), description=ALGORITHMS[name].summary
+            ),
+        ]
+        for name in ALGORITHMS
+    ]
+    return Union[tuple(choices)]  # noqa: UP007
+
+
+AlgoChoice = algo_subcommands()
+
+
+def explicit_fields(args: Sequence[str], config_cls: type) -> set[str]:
+    """The config fields named on the command line (``--meta-lr``, ``--no-meta-use-q``), so a
+    value equal to the default is still the user's choice and no domain default replaces it."""
+    flags = {a.split("=", 1)[0] for a in args if a.startswith("--")}
+    out = set()
+    for f in dataclasses.fields(config_cls):
+        dash = f.name.replace("_", "-")
+        if f"--{dash}" in flags or f"--no-{dash}" in flags:
+            out.add(f.name)
     return out
 
 
 @dataclass
 class Train:
-    """Train an algorithm on a dataset, several seeds at once."""
+    """Train an algorithm on a dataset, several seeds at once: ``vaco train ALGO [flags]``,
+    where ALGO's own fields (its typed config) are flags too; ``vaco train ALGO --help``
+    lists them."""
 
+    algo: AlgoChoice = field(default_factory=lambda: algo_choice("vaco"))  # type: ignore[valid-type]
+    """The algorithm and its config (a subcommand)."""
     run: Annotated[RunConfig, tyro.conf.arg(name="")] = field(default_factory=RunConfig)
-    set: Annotated[
-        tuple[str, ...], tyro.conf.UseAppendAction, tyro.conf.arg(metavar="FIELD=VALUE")
-    ] = ()
-    """Override an algorithm config field."""
     config: str | None = None
     """YAML file of run settings: keys as the flags, algorithm fields under ``options:``."""
     out: str | None = None
@@ -72,19 +124,29 @@ class Train:
     resume: str | None = None
     """Continue the run in this directory from its last checkpoint. The stored settings are
     kept; a flag that contradicts them is an error."""
-    list_options: Flag = False
-    """List the algorithm's config fields and exit."""
     quiet: Flag = False
     """No progress bar."""
+    args: Annotated[tuple[str, ...], tyro.conf.Suppress] = ()
+    given: Annotated[dict[str, Any], tyro.conf.Suppress] = field(default_factory=dict)
+
+    def run_config(self) -> RunConfig:
+        """The run asked for: the chosen algorithm, and as options every field that differs
+        from its default, that the YAML file or stored run set, or that a flag named."""
+        from vaco.algos import overrides_of
+
+        name: str = type(self.algo).algo_name  # type: ignore[attr-defined]
+        named = explicit_fields(self.args, type(self.algo))
+        given = self.given if self.run.algo == name else {}
+        options = {
+            **{k: getattr(self.algo, k) for k in {*given, *named}},
+            **overrides_of(name, self.algo),
+        }
+        return RunConfig.from_dict({**self.run.to_dict(), "algo": name, "options": options})
 
     def main(self) -> int:
         from vaco.train import train
 
-        if self.list_options:
-            return list_options(self.run.algo)
-        config = RunConfig.from_dict(
-            {**self.run.to_dict(), "options": {**self.run.options, **parse_sets(self.set)}}
-        )
+        config = self.run_config()
         if self.resume:
             result = train(config, self.resume, resume=True, progress_bar=not self.quiet)
             _print_table(result)
@@ -94,20 +156,6 @@ class Train:
         _print_table(result)
         print(f"artifacts: {out}")
         return 0
-
-
-def list_options(algo: str) -> int:
-    from vaco.algos import ALGORITHMS
-    from vaco.algos.base import config_fields, type_name
-
-    if algo not in ALGORITHMS:
-        raise VacoError(f"unknown algorithm '{algo}'; choose one of {', '.join(ALGORITHMS)}")
-    spec = ALGORITHMS[algo]
-    print(f"{algo}: {spec.summary}  (set with --set FIELD=VALUE)")
-    for name, hint, default, help_text in config_fields(spec.config_cls):
-        shown = spec.preset.get(name, default)
-        print(f"  {name} ({type_name(hint)}, default {shown}): {help_text}")
-    return 0
 
 
 @dataclass
@@ -591,6 +639,7 @@ def train_defaults(argv: Sequence[str]) -> Train:
     pre.add_argument("--config")
     pre.add_argument("--resume")
     known, _ = pre.parse_known_args(list(argv))
+    run = RunConfig()
     if known.resume:
         from vaco.run import RunDir, stored_config
 
@@ -599,10 +648,11 @@ def train_defaults(argv: Sequence[str]) -> Train:
             raise VacoError(
                 f"{known.resume}: no run to resume (config.yaml missing); start it with --out {known.resume}"
             )
-        return Train(run=stored_config(run_dir))
-    if known.config:
-        return Train(run=RunConfig.from_dict(read_config(known.config)))
-    return Train()
+        run = stored_config(run_dir)
+    elif known.config:
+        run = RunConfig.from_dict(read_config(known.config))
+    algo = algo_choice(run.algo, run.options)
+    return Train(algo=algo, run=run, args=tuple(argv), given=dict(run.options))
 
 
 def command_type(train: Train) -> Any:
@@ -625,7 +675,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             args=args,
             prog="vaco",
             description="Offline RL with VACO and baselines.",
-            config=(tyro.conf.OmitSubcommandPrefixes, tyro.conf.OmitArgPrefixes),
+            config=(
+                tyro.conf.OmitSubcommandPrefixes,
+                tyro.conf.OmitArgPrefixes,
+                tyro.conf.CascadeSubcommandArgs,
+            ),
         )
         return int(command.main())
     except VacoError as exc:

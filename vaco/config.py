@@ -15,6 +15,10 @@ from tyro.constructors import PrimitiveConstructorSpec
 
 from vaco.errors import VacoError
 
+RewardMode = Literal["auto", "none", "locomotion", "antmaze"]
+"""How rewards are transformed before training: auto (by domain), none, locomotion (IQL's
+1000 / (max return - min return)) or antmaze (r - 1)."""
+
 
 def _seeds_from_args(args: list[str]) -> tuple[int, ...]:
     try:
@@ -40,8 +44,8 @@ Seeds = Annotated[
 class RunConfig:
     """One training run: an algorithm, a dataset and its seeds."""
 
-    algo: str = "vaco"
-    """Algorithm name (``vaco train --algo X --list-options`` lists its fields)."""
+    algo: Annotated[str, tyro.conf.Suppress] = "vaco"
+    """Algorithm name (on the command line, ``vaco train ALGO``; `vaco.algos.ALGORITHMS`)."""
     dataset: str = "projectile"
     """An hdf5 path, a Minari id or a built-in name."""
     seeds: Seeds = (0, 1, 2)
@@ -64,7 +68,8 @@ class RunConfig:
     ref_max: float | None = None
     """Reference max score for normalisation (with ref_min); default: the dataset's."""
     options: Annotated[dict[str, Any], tyro.conf.Suppress] = field(default_factory=dict)
-    """Overrides of the algorithm's config fields (``--set FIELD=VALUE``)."""
+    """Overrides of the algorithm's config fields (``vaco train ALGO --FIELD VALUE``, or
+    ``options:`` in a YAML file)."""
     tensorboard: bool = True
     """Write TensorBoard event files."""
     tensorboard_dir: str | None = None

@@ -73,3 +73,17 @@ def write_text(path: str | os.PathLike[str], text: str) -> Path:
 
 def write_json(path: str | os.PathLike[str], data: Any) -> Path:
     return write_text(path, json.dumps(data, indent=2, default=float) + "\n")
+
+
+def read_assignments(items: list[str]) -> dict[str, Any]:
+    """``FIELD=VALUE`` pairs (a benchmark script's ``--set``), each value read as YAML reads
+    it (``false``, ``0.3``, ``cosine``), so they arrive typed as a config file's would."""
+    import yaml
+
+    out = {}
+    for text in items:
+        if "=" not in text:
+            raise VacoError(f"expected FIELD=VALUE, got {text!r}")
+        key, value = text.split("=", 1)
+        out[key.strip()] = yaml.safe_load(value)
+    return out

@@ -22,8 +22,9 @@ import jax.numpy as jnp
 import numpy as np
 import yaml
 
-from vaco.algos import ALGORITHMS, make_config
-from vaco.algos.base import Algorithm, CommonConfig, Phase, config_fields
+from vaco.algos import ALGORITHMS, field_names, make_config
+from vaco.algos.base import Algorithm, Phase
+from vaco.algos.configs import CommonConfig
 from vaco.checkpoint import load_checkpoint
 from vaco.config import RunConfig
 from vaco.data import (
@@ -181,11 +182,7 @@ class Run:
             obs_dim, act_dim, low, high = env_sizes(self.eval_env)
             check_env_compat(self.dataset, obs_dim, act_dim, self.eval_env.id)
             bounds = (low, high)
-        fields = (
-            {f[0] for f in config_fields(ALGORITHMS[config.algo].config_cls)}
-            if (config.algo in ALGORITHMS)
-            else set()
-        )
+        fields = field_names(config.algo) if config.algo in ALGORITHMS else set()
         defaults = self.domain.algo_defaults if domain_options is None else domain_options
         self.domain_options = {
             k: v for k, v in defaults.items() if k in fields and k not in config.options

@@ -33,6 +33,7 @@ from typing import Any
 
 import yaml
 
+from vaco.algos import field_names
 from vaco.errors import VacoError
 from vaco.io import read_config, write_text
 from vaco.run import RunConfig, RunDir
@@ -155,19 +156,12 @@ class SweepConfig:
 
     def cells(self) -> list[Cell]:
         """Seed-major, so a stopped sweep has every algorithm at the first seeds."""
-        from vaco.algos import ALGORITHMS
-        from vaco.algos.base import config_fields
-
         overrides = self.overrides or {"": {}}
         cells = []
         for seed in self.seeds:
             for dataset in self.datasets:
                 for entry in self.algos:
-                    if entry.algo not in ALGORITHMS:
-                        raise VacoError(
-                            f"unknown algorithm '{entry.algo}'; choose one of {', '.join(ALGORITHMS)}"
-                        )
-                    fields = {f[0] for f in config_fields(ALGORITHMS[entry.algo].config_cls)}
+                    fields = field_names(entry.algo)
                     for name, extra in overrides.items():
                         common = {k: v for k, v in {**self.options, **extra}.items() if k in fields}
                         label = entry.label + (f"+{name}" if name else "")

@@ -7,7 +7,6 @@ BC-style policy extraction in vaco.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import jax
@@ -22,6 +21,7 @@ from vaco.algos.base import (
     init_net,
     make_optimizer,
 )
+from vaco.algos.configs import BCConfig
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import Policy, hidden_sizes
@@ -79,11 +79,6 @@ class PolicyPart:
 
         value, grads = jax.value_and_grad(loss)(policy.params)
         return self.step_with_grads(policy, grads), {"weighted_bc_loss": value}
-
-
-@dataclass(frozen=True)
-class BCConfig(CommonConfig):
-    """Behaviour cloning, Eq. 4: ``min_phi mean ||pi_phi(s) - a||^2``."""
 
 
 class BCState(NamedTuple):

@@ -17,26 +17,23 @@ three hidden layers of 256 units, raw rewards.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 
 from vaco.algos.base import (
-    CommonConfig,
     Metrics,
     Net,
     Phase,
     apply_grads,
     copy_params,
-    doc,
     init_net,
     make_optimizer,
     polyak,
 )
+from vaco.algos.configs import CQLConfig
 from vaco.algos.value import td_target, twin_q_loss
-from vaco.data.preprocess import RewardMode
 from vaco.data.sampling import Batch
 from vaco.nets import LOG_STD_MAX, LOG_STD_MIN, GaussianPolicy, TwinQ, hidden_sizes, sample_action
 
@@ -46,21 +43,6 @@ def conservative_penalty(q_sampled: jax.Array, q_data: jax.Array, temperature: f
     (samples, batch), already minus each sample's log-density."""
     soft_max = temperature * jax.scipy.special.logsumexp(q_sampled / temperature, axis=0)
     return jnp.mean(soft_max - q_data)
-
-
-@dataclass(frozen=True)
-class CQLConfig(CommonConfig):
-    """CQL(H) on SAC, the CQL paper's Gym locomotion settings."""
-
-    n_layers: int = doc("linear layers per network (4: three hidden layers, as CQL's code)", 4)
-    alpha_cql: float = doc("weight of the conservative penalty (the paper's min_q_weight)", 5.0)
-    n_actions: int = doc("uniform and policy actions sampled per state for the penalty", 10)
-    temperature: float = doc("temperature of the penalty's logsumexp", 1.0)
-    policy_lr: float = doc("learning rate of the actor and the entropy temperature", 1e-4)
-    init_alpha: float = doc("initial SAC entropy temperature", 1.0)
-    reward_mode: RewardMode = doc("reward convention (CQL uses raw rewards)", "none")
-    adam_eps: float = doc("Adam epsilon", 1e-8)
-    weight_decay: float = doc("L2 weight decay added to gradients", 0.0)
 
 
 class CQLState(NamedTuple):

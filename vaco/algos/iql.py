@@ -6,14 +6,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import CommonConfig, Metrics, Net, Phase, doc
+from vaco.algos.base import Metrics, Net, Phase
 from vaco.algos.bc import PolicyPart
+from vaco.algos.configs import IQLConfig, ValueConfig
 from vaco.algos.value import IQLValue, ValueState
 from vaco.data.sampling import Batch
 
@@ -21,26 +21,6 @@ from vaco.data.sampling import Batch
 def awr_weights(advantage: jax.Array, beta: float, max_weight: float) -> jax.Array:
     """``min(exp(beta * advantage), max_weight)``, with no gradient."""
     return jax.lax.stop_gradient(jnp.minimum(jnp.exp(beta * advantage), max_weight))
-
-
-@dataclass(frozen=True)
-class ValueConfig(CommonConfig):
-    """Fields of IQL's value learning."""
-
-    expectile: float = doc("expectile tau of the V regression (0.9 is IQL's AntMaze choice)", 0.7)
-
-
-@dataclass(frozen=True)
-class IQLConfig(ValueConfig):
-    """IQL: expectile V, TD Q on V(s'), AWR policy extraction."""
-
-    beta: float = doc("inverse temperature of the advantage weights", 3.0)
-    max_weight: float = doc("clip of the advantage weights", 100.0)
-    policy_dropout: float = doc(
-        "dropout after each hidden layer of the policy, in training only (IQL's 0.1 on "
-        "Kitchen and Adroit, the domains' default); 0 turns it off",
-        0.0,
-    )
 
 
 def make_value(cfg: ValueConfig) -> IQLValue:

@@ -25,7 +25,8 @@ import flax.linen as nn
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import CommonConfig, Metrics, Net, Phase, apply_grads, init_net, make_optimizer
+from vaco.algos.base import Metrics, Net, Phase, apply_grads, init_net, make_optimizer
+from vaco.algos.configs import CommonConfig
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 

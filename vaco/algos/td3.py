@@ -8,26 +8,23 @@ steps: TD3 minimises ``-mean Q1(s, pi(s))``; TD3+BC minimises
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 
 from vaco.algos.base import (
-    CommonConfig,
     Metrics,
     Net,
     Phase,
     apply_grads,
     copy_params,
-    doc,
     init_net,
     make_optimizer,
     polyak,
 )
+from vaco.algos.configs import TD3BCConfig, TD3Config
 from vaco.algos.value import td_target, twin_q_loss
-from vaco.data.preprocess import RewardMode
 from vaco.data.sampling import Batch
 from vaco.nets import Policy, TwinQ, hidden_sizes
 
@@ -40,24 +37,6 @@ def td3bc_actor_loss(q: jax.Array, pred: jax.Array, actions: jax.Array, alpha: f
 
 def td3_actor_loss(q: jax.Array) -> jax.Array:
     return -jnp.mean(q)
-
-
-@dataclass(frozen=True)
-class TD3Config(CommonConfig):
-    """Offline TD3: no behaviour term."""
-
-    policy_noise: float = doc("std of target policy smoothing noise", 0.2)
-    noise_clip: float = doc("clip of target policy smoothing noise", 0.5)
-    policy_delay: int = doc("critic updates per actor update", 2)
-    reward_mode: RewardMode = doc("reward convention (TD3+BC uses raw rewards)", "none")
-
-
-@dataclass(frozen=True)
-class TD3BCConfig(TD3Config):
-    """TD3+BC: TD3 plus a BC term, states normalised."""
-
-    alpha: float = doc("balance of the Q term against BC", 2.5)
-    normalize_states: bool = doc("standardise states with dataset mean/std", True)
 
 
 class TD3State(NamedTuple):

@@ -22,8 +22,7 @@ network turns them into ``dJ/dalpha``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, Literal, NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -34,116 +33,17 @@ from vaco.algos.base import (
     Net,
     Phase,
     apply_grads,
-    doc,
     init_net,
     make_optimizer,
     tree_rms,
 )
 from vaco.algos.bc import per_sample_bc_losses, weighted_bc_loss
-from vaco.algos.iql import ValueAndPolicy, ValueConfig
+from vaco.algos.configs import VACOConfig
+from vaco.algos.iql import ValueAndPolicy
 from vaco.algos.value import ValueState
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, hidden_sizes
-
-
-@dataclass(frozen=True)
-class VACOConfig(ValueConfig):
-    """VACO. Defaults are Table 7's where the paper gives them; the choices the paper leaves
-    open are marked, with the reason (evidence in benchmarks/results/vaco-design.md).
-    """
-
-    meta_lr: float = doc("learning rate of the meta-scoring network (Table 7)", 3e-5)
-    meta_adam_eps: float = doc(
-        "Adam epsilon of the meta network. Not Table 7's 1e-5: the one-step hypergradient "
-        "scales with eta and its per-parameter RMS sits far below 1e-5, where Adam's eps "
-        "would swallow it; 1e-12 keeps Adam's step scale-free",
-        1e-12,
-    )
-    virtual_lr: float = doc(
-        "eta, the size of the differentiable inner step (open in the paper): the policy's own "
-        "learning rate, so phi' stays in the one-step regime the approximation assumes",
-        3e-4,
-    )
-    noise_max: float = doc(
-        "sigma at the start of the bi-level phase, in units of each state dimension's batch "
-        "std (the paper's 1 -> 0; its units are open)",
-        1.0,
-    )
-    noise_schedule: Literal["linear", "cosine", "constant"] = doc(
-        "how sigma falls to 0: linear (paper), cosine or constant", "linear"
-    )
-    outer_q_normalize: bool = doc(
-        "divide J_pi by mean|Q| of the batch (no gradient), as TD3+BC's lambda does, so the "
-        "hypergradient's scale does not depend on the reward units",
-        True,
-    )
-    normalize_weights: bool = doc(
-        "divide weights by their batch mean so J_BC^w keeps BC's scale and the trivial "
-        "all-zero solution (Section 4.3) cannot occur",
-        True,
-    )
-    meta_output: Literal["bounded", "softplus"] = doc(
-        "the meta network's output (open in the paper): bounded keeps any two weights within "
-        "a factor weight_ratio of each other, an effective-sample-size floor by construction; "
-        "softplus is unbounded, and on hopper-medium-expert it collapsed onto 3% of the batch "
-        "and the policy with it (benchmarks/results/vaco-design.md)",
-        "bounded",
-    )
-    weight_ratio: float = doc("largest ratio between two weights when meta_output=bounded", 20.0)
-    meta_center_logits: bool = doc(
-        "subtract the batch mean of the meta network's logits before its output: a shift "
-        "common to the batch changes no normalised weight, so Adam's sign-like steps (eps "
-        "1e-12) let it drift until every logit sits in the bound's flat end and the weights "
-        "are uniform (measured with meta_signal=local on hopper-medium-expert)",
-        False,
-    )
-    meta_q_input: Literal["standardized", "scaled", "raw"] = doc(
-        "how Q enters the meta network: standardized over the batch ((Q - mean) / std), "
-        "scaled (Q / mean|Q|, which keeps its sign) or raw (the critic's units, as Eq. 5 "
-        "writes it; with large Q it dominates the other inputs)",
-        "standardized",
-    )
-    meta_use_state: bool = doc("feed the state to the meta network (ablation: False)", True)
-    meta_use_action: bool = doc("feed the action to the meta network", True)
-    meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
-    hypergradient: Literal["autodiff", "closed-form", "auto"] = doc(
-        "autodiff (through the unrolled inner step), closed-form (one JVP and one VJP), or auto "
-        "(a run times both on its data first and keeps the faster; vaco/tuning.py). The forms "
-        "agree to float32 precision; over 5 interleaved passes on a 2-core CPU neither was "
-        "always faster (benchmarks/hypergradient.py). autodiff is the default because a fixed "
-        "form keeps fresh runs bit-identical",
-        "autodiff",
-    )
-    meta_every: int = doc(
-        "update the meta network on every k-th bi-level step only (fewer meta steps per "
-        "policy step)",
-        1,
-    )
-    meta_steps: int = doc(
-        "meta updates per bi-level step, each a new hypergradient on the same batch at the "
-        "same policy (more meta steps per policy step)",
-        1,
-    )
-    meta_signal: Literal["paper", "centered", "local"] = doc(
-        "the per-sample signal the meta network learns from. paper: Eq. 8's one-step "
-        "hypergradient, dJ/dw_i = -(eta/B) <grad J(phi'), grad l_i(phi)>. centered: the same "
-        "with the outer objective's action gradient centred by its batch mean, which removes "
-        "the tilt every sample shares through the policy's tangent kernel. local: each "
-        "sample's own term with an identity kernel, dJ/dw_i proportional to "
-        "-(a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)), the first-order advantage of the sample's "
-        "action over the policy's (benchmarks/signal_study.py, vaco-design.md)",
-        "paper",
-    )
-    meta_use_advantage: bool = doc(
-        "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
-        "standardised over the batch like Q",
-        False,
-    )
-    schedule: Literal["two-phase", "joint"] = doc(
-        "two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase"
-    )
-    value_steps: int = doc("value-phase steps K1 of Algorithm 1; 0 means as many as K2", 0)
 
 
 def standardize(x: jax.Array) -> jax.Array:

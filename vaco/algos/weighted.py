@@ -12,32 +12,18 @@ Eq. 5 with fixed heuristic weights instead of a learned meta network:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
-
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import Metrics, Phase, doc
-from vaco.algos.iql import IQLState, ValueAndPolicy, ValueConfig, awr_weights
+from vaco.algos.base import Metrics, Phase
+from vaco.algos.configs import WeightedBCConfig
+from vaco.algos.iql import IQLState, ValueAndPolicy, awr_weights
 from vaco.data.sampling import Batch
 
 
 def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
     scale = 1.0 / (jnp.mean(jnp.abs(q)) + 1e-8)
     return jax.lax.stop_gradient(jnp.clip(q * scale, 0.0, max_weight))
-
-
-@dataclass(frozen=True)
-class WeightedBCConfig(ValueConfig):
-    """BC weighted by a fixed heuristic of a frozen IQL critic."""
-
-    weighting: Literal["value", "awr"] = doc(
-        "heuristic: value (Q / mean|Q|) or awr (exp(beta * A))", "awr"
-    )
-    beta: float = doc("inverse temperature of AWR weights", 3.0)
-    max_weight: float = doc("clip of the weights", 100.0)
-    value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)
 
 
 class WeightedBC(ValueAndPolicy):

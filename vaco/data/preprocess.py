@@ -14,16 +14,16 @@ from __future__ import annotations
 
 import typing
 from dataclasses import asdict, dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
+from vaco.config import RewardMode
 from vaco.data.dataset import Dataset
 from vaco.data.pixels import PixelDataset
 from vaco.data.scores import env_family
 from vaco.errors import VacoError
 
-RewardMode = Literal["auto", "none", "locomotion", "antmaze"]
 """The reward conventions a config's ``reward_mode`` may name."""
 LOCOMOTION_FAMILIES = ("hopper", "halfcheetah", "walker2d", "ant")
 STD_EPS = 1e-3
@@ -145,7 +145,7 @@ def fit_preprocessing(
         if spread <= 0:
             raise VacoError(
                 f"{dataset.info.name}: all episode returns are equal, so locomotion reward "
-                "scaling is undefined; use --set reward_mode=none"
+                "scaling is undefined; use --reward-mode none"
             )
         scale = 1000.0 / spread
     elif mode == "antmaze":
