@@ -37,7 +37,7 @@ print(({LONG} - {SHORT}) / (long - short))
 
 
 def vaco_rate(train_every: int) -> float:
-    from vaco.behaviour.sac import SACConfig, train_sac
+    from vaco.recording.sac import SACConfig, train_sac
 
     cfg = SACConfig(
         learning_starts=WARMUP, train_every=train_every, snapshot_every=10**9, eval_episodes=1
@@ -57,7 +57,7 @@ def sbx_rate(python: str) -> float:
 
 
 def rebuild_seconds(tier: str, size: int | None) -> tuple[float, int]:
-    from vaco.data import zoo
+    from vaco.recording import zoo
 
     start = time.perf_counter()
     ds = zoo.rebuild(ENV, tier, size, 0)

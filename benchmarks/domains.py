@@ -10,7 +10,7 @@
   (policy calls and bookkeeping); and a second evaluation right after, which reuses the
   first one's environments as a training run's later evaluations do (`vaco.evaluate.EnvPool`).
 
-The environments come from port datasets recorded first (`vaco.data.ports`), so the
+The environments come from port datasets recorded first (`vaco.recording.ports`), so the
 evaluation env is exactly the one a run would build. Needs the robotics and minari extras.
 
     python -m benchmarks.domains             # a few minutes on 2 CPU cores
@@ -30,8 +30,8 @@ import numpy as np
 
 from benchmarks.common import write_result
 from benchmarks.throughput import Case
-from vaco.data.ports import minari_directory, record_port
 from vaco.provenance import machine_id
+from vaco.recording.ports import minari_directory, record_port
 from vaco.run import Run, RunConfig
 
 TASKS = {

@@ -41,7 +41,8 @@ def zoo_name(path: Path) -> str | None:
 def record_missing(sweep: SweepConfig) -> None:
     """Record each missing dataset of ``sweep`` that names a zoo tier (ENV-vN-TIER.hdf5)."""
     from vaco.cli import print_recorded
-    from vaco.data import write_hdf5, zoo
+    from vaco.data import write_hdf5
+    from vaco.recording import zoo
 
     for entry in sweep.datasets:
         path = Path(entry.spec)

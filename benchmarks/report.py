@@ -10,13 +10,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from vaco.io import write_text
+from vaco.io import mean_std, write_text
 
 RESULTS = Path(__file__).resolve().parent / "results"
-
-
-def _pm(mean: float, std: float, digits: int = 4) -> str:
-    return f"{mean:.{digits}f} ± {std:.{digits}f}"
 
 
 def projectile_section() -> list[str]:
@@ -37,7 +33,7 @@ def projectile_section() -> list[str]:
             opts = ", ".join(f"{k}={v}" for k, v in row["options"].items()) or "defaults"
             lines.append(
                 f"| {path.stem} | {report['commit'][:8]} | {report.get('dataset', 'projectile')} | {report['steps_per_phase']} | {row['algo']} | {opts} | "
-                f"{_pm(row['fraction_mean'], row['fraction_std'])} | {_pm(row['angle_error_mean'], row['angle_error_std'], 2)} | {corr} |"
+                f"{mean_std(row['fraction_mean'], row['fraction_std'], 4)} | {mean_std(row['angle_error_mean'], row['angle_error_std'], 2)} | {corr} |"
             )
     return lines + [""]
 

@@ -1,5 +1,5 @@
 """Throughput of every algorithm's update at Hopper sizes, through the training loop's own
-compiled chunk (`vaco.train.make_chunk`: a `lax.scan` of updates, `vmap`-ed over seeds).
+compiled chunk (`vaco.run.make_chunk`: a `lax.scan` of updates, `vmap`-ed over seeds).
 
 Hopper sizes: obs 11, act 3, batch 256, 256 hidden units, a synthetic 100k-transition dataset
 (update cost does not depend on the data's values). For each algorithm and 1, 2 and 5 seeds:
@@ -33,8 +33,7 @@ from benchmarks.common import write_result
 from vaco.algos import make_algorithm
 from vaco.data.sampling import Batch
 from vaco.provenance import machine_id
-from vaco.run import Carry
-from vaco.train import make_chunk
+from vaco.run import Carry, make_chunk
 
 OBS, ACT, BATCH, N_DATA, CHUNK = 11, 3, 256, 100_000, 100
 
@@ -294,7 +293,8 @@ def peak_memory(algo: str, phase: int, seeds: int, n_data: int) -> dict:
 
 def eval_time(episodes: int = 10) -> dict:
     """10 Hopper-v5 episodes of a (random-init) policy, kept alive for the full 1000 steps."""
-    from vaco.evaluate import evaluate, make_env
+    from vaco.envs.make import make_env
+    from vaco.evaluate import evaluate
     from vaco.nets import Policy
 
     net = Policy((256, 256), ACT)

@@ -95,7 +95,7 @@ def test_grid_commits_a_finished_cell_and_nothing_else(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     from benchmarks.grid import COMMITTED, commit_cell, zoo_name
-    from vaco.data import zoo
+    from vaco.recording import zoo
     from vaco.sweep import Cell
 
     # the grid's datasets are the files `vaco data record` writes for the zoo's tiers

@@ -308,6 +308,15 @@ def test_record_random_tier_roundtrip(tmp_path: Path, capsys: pytest.CaptureFixt
         and ds.info.env_id == "InvertedPendulum-v5"
     )
     assert ds.info.ref_min_score is not None and ds.info.ref_max_score is None
+    from importlib import metadata
+
+    # the simulator it was recorded with, which a run's dataset.json carries on
+    recorded_with = ds.info.extra["recorded_with"]
+    assert (
+        recorded_with["mujoco"]
+        == metadata.version("mujoco")
+        == ds.summary()["recorded_with"]["mujoco"]
+    )
     # Every episode ends in exactly one terminal or timeout, and s' continues within it.
     ends = np.append(ds.episode_starts[1:], ds.n_transitions) - 1
     assert np.all((ds.terminals[ends] + ds.timeouts[ends]) == 1)

@@ -1,5 +1,5 @@
 """AntMaze, Adroit and Kitchen: datasets recorded here with Minari's DataCollector in the real
-gymnasium-robotics environments, in the layout of Minari's D4RL ports (`vaco.data.ports`),
+gymnasium-robotics environments, in the layout of Minari's D4RL ports (`vaco.recording.ports`),
 read back, trained on by every algorithm and evaluated in the real environments."""
 
 from __future__ import annotations
@@ -16,11 +16,12 @@ import yaml
 from conftest import TINY
 
 from vaco.data import Preprocessing, load_dataset, read_hdf5
-from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of, flatten_observation
-from vaco.data.ports import minari_directory, record_port
+from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of
+from vaco.envs.make import EvalEnv, env_sizes, flatten_observation, make_env
 from vaco.errors import VacoError
-from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate, make_env
+from vaco.evaluate import EnvPool, Episodes, evaluate
 from vaco.parallel import worker_spec
+from vaco.recording.ports import minari_directory, record_port
 from vaco.run import Run, RunConfig, RunDir, stored_run
 from vaco.train import train
 

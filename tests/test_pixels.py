@@ -283,7 +283,7 @@ def test_state_env_sees_the_pixel_env_s_state() -> None:
         pytest.skip(reason)
     from vaco.envs import state_env_id
     from vaco.envs.dmc import PixelEnv
-    from vaco.evaluate import make_env
+    from vaco.envs.make import make_env
 
     states, pixels = make_env(state_env_id("cartpole_balance")), PixelEnv("cartpole_balance", 16)
     try:
@@ -309,9 +309,9 @@ def test_record_medium_and_expert_pixel_tiers_from_a_state_sac(
     reason = _renders()
     if reason:
         pytest.skip(reason)
-    from vaco.behaviour.sac import SACConfig
     from vaco.cli import print_recorded
-    from vaco.data.record_pixels import record_pixel_sac_tiers
+    from vaco.recording.pixels import record_pixel_sac_tiers
+    from vaco.recording.sac import SACConfig
 
     sac = SACConfig(hidden=16, learning_starts=256, snapshot_every=300, eval_episodes=1)
     tiers = ["medium", "expert", "medium-expert"]
@@ -363,7 +363,7 @@ def recorded_pixels(tmp_path_factory: pytest.TempPathFactory) -> Path:
     reason = _renders()
     if reason:
         pytest.skip(reason)
-    from vaco.data.record_pixels import record_pixel_tier
+    from vaco.recording.pixels import record_pixel_tier
 
     weights = np.random.default_rng(0).normal(0, 0.5, (6, 24))
 

@@ -191,3 +191,13 @@ def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
     # s.e. in score points: return std * (100 / 200) / sqrt(4), median of the periodic ones
     within = np.median([sd * 0.5 / 2 for _, _, sd in evals[:-1]])
     assert row == f"| d | bc | {within:.1f} | {np.std([60.0, 50.0, 80.0]):.1f} |"
+
+
+def test_the_report_names_simulator_versions_that_differ() -> None:
+    from vaco.report import Group, simulator_lines
+
+    same, other = Group("hopper-medium", "bc", "bc"), Group("hopper-medium", "iql", "iql")
+    assert simulator_lines({("hopper-medium", "bc"): same}) == []
+    other.simulators.add(("mujoco", "3.11.0", "3.17.0"))
+    lines = simulator_lines({("hopper-medium", "bc"): same, ("hopper-medium", "iql"): other})
+    assert lines == ["- hopper-medium: recorded with mujoco 3.11.0, evaluated with mujoco 3.17.0"]

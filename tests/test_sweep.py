@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
+from vaco.checkpoint import PROGRESS_KEY, read_progress
 from vaco.errors import VacoError
 from vaco.sweep import SweepConfig, run_sweep
 
@@ -35,7 +36,7 @@ def outputs(root: Path) -> dict[str, Any]:
         cell = result.parent
         rows = [json.loads(x) for x in (cell / "metrics.jsonl").read_text().splitlines()]
         with np.load(cell / "checkpoint.npz") as ckpt:
-            params = {k: ckpt[k].tolist() for k in ckpt.files if k != "__progress__"}
+            params = {k: ckpt[k].tolist() for k in ckpt.files if k != PROGRESS_KEY}
         out[str(cell.relative_to(root))] = (
             json.loads(result.read_text())["per_seed"],
             rows,
@@ -60,8 +61,7 @@ def test_sweep_with_a_killed_worker_equals_a_clean_sweep(tmp_path: Path) -> None
     while time.time() < deadline and sweep.poll() is None and not killed:
         ckpt, pid = cell / "checkpoint.npz", cell / "worker.pid"
         if ckpt.exists() and pid.exists():
-            with np.load(ckpt) as data:
-                step = json.loads(str(data["__progress__"]))["global_step"]
+            step = read_progress(ckpt)["global_step"]
             if step >= 100:  # mid-cell: in the value phase or early in the bi-level one
                 os.kill(int(pid.read_text()), signal.SIGKILL)
                 killed = True

@@ -18,6 +18,7 @@ import yaml
 from conftest import TINY, write_d4rl_file
 
 from vaco.algos import ALGORITHMS
+from vaco.checkpoint import PROGRESS_KEY, read_progress
 from vaco.cli import main
 from vaco.errors import VacoError
 
@@ -167,8 +168,7 @@ def test_resume_after_sigkill_matches_uninterrupted(tmp_path: Path) -> None:
     step = 0
     while time.time() < deadline and proc.poll() is None:
         if ckpt.exists():
-            with np.load(ckpt, allow_pickle=False) as data:
-                step = json.loads(str(data["__progress__"]))["global_step"]
+            step = read_progress(ckpt)["global_step"]
             if step >= 1000:
                 break
         time.sleep(0.01)
@@ -180,7 +180,7 @@ def test_resume_after_sigkill_matches_uninterrupted(tmp_path: Path) -> None:
     assert main([*args, "--out", str(full)]) == 0
     with np.load(full / "checkpoint.npz") as a, np.load(killed / "checkpoint.npz") as b:
         for key in a.files:
-            if key != "__progress__":
+            if key != PROGRESS_KEY:
                 assert np.array_equal(a[key], b[key]), key
     ra, rb = (json.loads((d / "result.json").read_text()) for d in (full, killed))
     assert ra["per_seed"] == rb["per_seed"]

@@ -10,11 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vaco.behaviour.sac import SACConfig, train_sac
+from vaco.checkpoint import read_progress
 from vaco.cli import main
-from vaco.data import read_hdf5, zoo
+from vaco.data import read_hdf5
 from vaco.data.checks import sanity_report
 from vaco.errors import VacoError
+from vaco.recording import zoo
+from vaco.recording.sac import SACConfig, train_sac
 
 TINY = SACConfig(
     hidden=16, learning_starts=300, snapshot_every=250, checkpoint_every=400, eval_episodes=2
@@ -43,11 +45,9 @@ def test_sac_resume_matches_uninterrupted(tiny_run: Path, tmp_path: Path) -> Non
     resumed.mkdir()
     for name in ("checkpoint.npz", "progress.jsonl"):
         shutil.copyfile(tiny_run / name, resumed / name)
-    with np.load(resumed / "checkpoint.npz") as ckpt:
-        assert 0 < json.loads(str(ckpt["__progress__"]))["t"] < 1500
+    assert 0 < read_progress(resumed / "checkpoint.npz")["t"] < 1500
     _, buffer = train_sac(ENV, 1500, resumed, 0, TINY, resume=True)
-    with np.load(tiny_run / "checkpoint.npz") as ckpt:
-        done = json.loads(str(ckpt["__progress__"]))["t"]
+    done = read_progress(tiny_run / "checkpoint.npz")["t"]
     first, again = (np.load(d / "snapshots" / "step1500.npz") for d in (tiny_run, resumed))
     assert all(np.array_equal(first[k], again[k]) for k in first.files)
     original = json.loads((tiny_run / "run.json").read_text())
@@ -197,7 +197,7 @@ def test_sac_log_probability_by_hand() -> None:
     import jax
     import jax.numpy as jnp
 
-    from vaco.behaviour.sac import sample_action
+    from vaco.recording.sac import sample_action
 
     mean = jnp.array([[0.3, -1.2], [0.0, 0.5]])
     log_std = jnp.array([[-0.5, 0.2], [-1.0, 0.0]])

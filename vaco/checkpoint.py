@@ -35,6 +35,16 @@ def save_checkpoint(path: str | os.PathLike[str], tree: Any, progress: dict[str,
     atomic_write(path, lambda tmp: np.savez(tmp, **arrays))  # type: ignore[arg-type]
 
 
+def read_progress(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The progress document stored in a checkpoint, without its arrays (the one reader of
+    `PROGRESS_KEY`); a missing or unreadable file is a one-line error."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return dict(json.loads(str(data[PROGRESS_KEY])))
+    except (OSError, ValueError, KeyError) as exc:
+        raise VacoError(f"{path}: unreadable checkpoint ({exc}); delete it and restart") from exc
+
+
 def load_checkpoint(path: str | os.PathLike[str], template: Any) -> tuple[Any, dict[str, Any]]:
     path = Path(path)
     if not path.exists():

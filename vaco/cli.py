@@ -23,7 +23,7 @@ import tyro
 
 from vaco.config import RunConfig, Seeds
 from vaco.errors import VacoError
-from vaco.io import read_config
+from vaco.io import mean_std, read_config
 
 Flag = Annotated[bool, tyro.conf.FlagCreatePairsOff]
 
@@ -37,14 +37,14 @@ def _print_table(result: dict[str, Any]) -> None:
         print(f"{seed:>6} {entry['final']['return']:>14.3f} {shown[0]:>12} {shown[1]:>11}")
     if "score_mean" in result:
         print(
-            f"normalised score: {result['score_mean']:.2f} ± {result['score_std']:.2f} "
+            f"normalised score: {mean_std(result['score_mean'], result['score_std'], 2)} "
             f"over {len(result['seeds'])} seeds"
         )
     elif "return_mean" in result:
-        print(f"return: {result['return_mean']:.3f} ± {result['return_std']:.3f}")
+        print(f"return: {mean_std(result['return_mean'], result['return_std'], 3)}")
     if "success_mean" in result:
         what = "tasks completed" if result["success_metric"] == "tasks" else "success rate"
-        print(f"{what}: {result['success_mean']:.3f} ± {result['success_std']:.3f}")
+        print(f"{what}: {mean_std(result['success_mean'], result['success_std'], 3)}")
 
 
 _ALGO_TYPES: dict[str, type] = {}
@@ -222,8 +222,8 @@ class Compare:
         )
         print(f"{'algorithm':<16} {'normalised score':>18} {'return':>18} {'updates/s/seed':>15}")
         for r in rows:
-            score = f"{r['score_mean']:.2f} ± {r['score_std']:.2f}" if "score_mean" in r else "-"
-            ret = f"{r['return_mean']:.3f} ± {r['return_std']:.3f}" if "return_mean" in r else "-"
+            score = mean_std(r["score_mean"], r["score_std"], 2) if "score_mean" in r else "-"
+            ret = mean_std(r["return_mean"], r["return_std"], 3) if "return_mean" in r else "-"
             print(f"{r['algo']:<16} {score:>18} {ret:>18} {r['updates_per_s_per_seed']:>15.0f}")
         print(f"artifacts: {self.out}/<algorithm>/ (result.json, curves.png, metrics.jsonl)")
         return 0
@@ -415,8 +415,9 @@ class Record:
     OUT/behaviour/TASK, continued with --resume)."""
 
     def main(self) -> int:
-        from vaco.data import write_hdf5, zoo
-        from vaco.data.record import record_tier
+        from vaco.data import write_hdf5
+        from vaco.recording import zoo
+        from vaco.recording.record import record_tier
 
         if self.size is not None and self.size < 1:
             raise VacoError(f"--size must be positive (got {self.size})")
@@ -436,7 +437,7 @@ class Record:
                 for t in tiers
             }
         else:
-            from vaco.behaviour.sac import SACConfig
+            from vaco.recording.sac import SACConfig
 
             datasets = zoo.record_sac_tiers(
                 env_id,
@@ -459,9 +460,9 @@ class Record:
         return 0
 
     def record_pixels(self) -> int:
-        from vaco.behaviour.sac import SACConfig
-        from vaco.data.record_pixels import record_pixel_sac_tiers
         from vaco.data.vd4rl import read_vd4rl
+        from vaco.recording.pixels import record_pixel_sac_tiers
+        from vaco.recording.sac import SACConfig
 
         if self.policy is not None:
             raise VacoError(
@@ -548,7 +549,7 @@ class ZooTrain:
     """SAC hidden units."""
 
     def main(self) -> int:
-        from vaco.behaviour.sac import SACConfig, train_sac
+        from vaco.recording.sac import SACConfig, train_sac
 
         if self.steps < 1:
             raise VacoError(f"--steps must be positive (got {self.steps})")
@@ -576,7 +577,7 @@ class ZooBuild:
     """Zoo folder (default: vaco's own)."""
 
     def main(self) -> int:
-        from vaco.data import zoo
+        from vaco.recording import zoo
 
         into = Path(self.into) if self.into else zoo.ZOO_DIR
         path = zoo.build_entry(self.env_id, Path(self.run), into, self.upto)
@@ -589,7 +590,7 @@ class ZooList:
     """The shipped behaviour policies and their returns."""
 
     def main(self) -> int:
-        from vaco.data import zoo
+        from vaco.recording import zoo
 
         print(
             f"{'environment':<16}{'SAC steps':>10}{'random':>10}{'medium':>10}{'expert':>10}"

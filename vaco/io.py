@@ -87,3 +87,8 @@ def read_assignments(items: list[str]) -> dict[str, Any]:
         key, value = text.split("=", 1)
         out[key.strip()] = yaml.safe_load(value)
     return out
+
+
+def mean_std(mean: float, std: float, digits: int = 1) -> str:
+    """A mean and its spread as every table and printout of vaco writes them: ``12.3 ± 4.5``."""
+    return f"{mean:.{digits}f} ± {std:.{digits}f}"

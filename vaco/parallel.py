@@ -30,10 +30,11 @@ import jax
 import numpy as np
 import yaml
 
-from vaco.checkpoint import PROGRESS_KEY, load_checkpoint, save_checkpoint
+from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
 from vaco.errors import VacoError
 from vaco.io import write_text
 from vaco.logs import read_metrics
+from vaco.provenance import usable_cores
 from vaco.run import Carry, Progress, Run, RunDir
 
 SINGLE_THREAD_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
@@ -66,12 +67,6 @@ def worker_error(directory: Path, default: str) -> str:
     return lines[-1].removeprefix("vaco: error: ") if lines else default
 
 
-def cores() -> list[int]:
-    if hasattr(os, "sched_getaffinity"):
-        return sorted(os.sched_getaffinity(0))
-    return list(range(os.cpu_count() or 1))
-
-
 def assign(seeds: list[int], available: list[int]) -> list[tuple[list[int], int]]:
     """(seed group, core) per process: even groups pinned to cores, else one unpinned
     process per seed."""
@@ -102,7 +97,7 @@ def _stored_workers(out: RunDir) -> list[Worker]:
     run keeps its groups even on a machine with other cores)."""
     specs = sorted(out.root.glob("workers/g*/worker.yaml"), key=lambda p: int(p.parent.name[1:]))
     groups = [yaml.safe_load(p.read_text(encoding="utf-8"))["run"]["seeds"] for p in specs]
-    available = cores()
+    available = usable_cores()
     pinned = len(groups) <= len(available) and all(len(g) == len(groups[0]) for g in groups)
     return [
         Worker(RunDir(p.parent), g, available[i] if pinned else UNPINNED)
@@ -117,7 +112,7 @@ def train_in_processes(
     if not workers:
         workers = [
             Worker(out.worker(i), group, core)
-            for i, (group, core) in enumerate(assign(run.seeds, cores()))
+            for i, (group, core) in enumerate(assign(run.seeds, usable_cores()))
         ]
         for w in workers:
             spec = yaml.safe_dump(worker_spec(run, out, w.seeds), sort_keys=False)
@@ -148,9 +143,8 @@ def _merge(run: Run, workers: list[Worker], out: RunDir) -> tuple[Any, Progress]
 
 def _read_progress(wdir: RunDir) -> Progress | None:
     try:
-        with np.load(wdir.checkpoint, allow_pickle=False) as data:
-            return Progress.from_dict(json.loads(str(data[PROGRESS_KEY])))
-    except (OSError, ValueError, KeyError):
+        return Progress.from_dict(read_progress(wdir.checkpoint))
+    except VacoError:  # not written yet, or being replaced
         return None
 
 

@@ -27,11 +27,36 @@ def commit_id() -> str:
     return sha + ("-dirty" if dirty else "")
 
 
+def usable_cores() -> list[int]:
+    """The CPU cores this process may run on (its affinity, where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return sorted(os.sched_getaffinity(0))
+    return list(range(os.cpu_count() or 1))
+
+
 def machine_id() -> str:
     """``ARCH-NcpuCORES-BACKEND``, e.g. ``x86_64-2cpu-cpu``."""
     import jax
 
     return f"{platform.machine()}-{os.cpu_count()}cpu-{jax.default_backend()}"
+
+
+SIMULATORS = ("mujoco", "gymnasium", "gymnasium-robotics", "dm-control")
+"""The packages whose versions decide what an environment computes."""
+
+
+def simulator_versions() -> dict[str, str]:
+    """The installed version of each of `SIMULATORS` (read from the package metadata, so
+    nothing is imported); a package that is not installed is left out."""
+    from importlib import metadata
+
+    found = {}
+    for name in SIMULATORS:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return found
 
 
 def stamp() -> dict[str, str]:

@@ -36,7 +36,7 @@ import yaml
 from vaco.data.scores import env_family
 from vaco.data.vd4rl import is_dmc_task
 from vaco.errors import VacoError
-from vaco.io import atomic_write, write_text
+from vaco.io import atomic_write, mean_std, write_text
 from vaco.logs import read_metrics
 from vaco.provenance import stamp
 
@@ -110,6 +110,9 @@ class Group:
     stamps: set[tuple[str, str]] = field(default_factory=set)
     references: list[list[float] | None] = field(default_factory=list)
     """Each run's reference scores (result.json), in the order of ``runs``."""
+    simulators: set[tuple[str, str, str]] = field(default_factory=set)
+    """(package, version the data were recorded with, version a run evaluated with), for
+    each simulator package whose two versions differ."""
 
 
 def collect(root: Path) -> dict[tuple[str, str], Group]:
@@ -150,9 +153,30 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         group.train_time.append(result["train_time_s"] / max(len(result["seeds"]), 1))
         group.updates.append(result["updates"])
         group.stamps.add((result.get("commit", "unknown"), result.get("machine", "unknown")))
+        recorded = dataset_json["dataset"].get("recorded_with", {})
+        evaluated = result.get("evaluated_with", {})
+        for package in sorted(set(recorded) & set(evaluated)):
+            if recorded[package] != evaluated[package]:
+                group.simulators.add((package, recorded[package], evaluated[package]))
     if not groups:
         raise VacoError(f"{root}: no finished runs (result.json) below it; run a sweep first")
     return groups
+
+
+def simulator_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """One line per dataset whose runs evaluated under other simulator versions than its
+    data were recorded with (an environment's dynamics can change between versions)."""
+    by_dataset: dict[str, set[tuple[str, str, str]]] = {}
+    for g in groups.values():
+        by_dataset.setdefault(g.dataset, set()).update(g.simulators)
+    return [
+        f"- {name}: recorded with "
+        + ", ".join(f"{p} {rec}" for p, rec, _ in sorted(diff))
+        + ", evaluated with "
+        + ", ".join(f"{p} {ev}" for p, _, ev in sorted(diff))
+        for name, diff in sorted(by_dataset.items())
+        if diff
+    ]
 
 
 @functools.cache
@@ -163,7 +187,7 @@ def paper_scores() -> dict[tuple[str, str], dict[str, Any]]:
 
 
 def pm(values: list[float]) -> str:
-    return f"{np.mean(values):.1f} ± {np.std(values):.1f}" if values else "-"
+    return mean_std(float(np.mean(values)), float(np.std(values))) if values else "-"
 
 
 def is_pixel_task(task: str | None) -> bool:
@@ -565,6 +589,7 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
         f"run outputs under `{root.name}/`; no number below is typed by hand.",
         "",
         "- Runs made at: " + "; ".join(f"commit `{c}` on `{m}`" for c, m in stamps),
+        *simulator_lines(groups),
         f"- Seeds per cell: {', '.join(map(str, seeds))}",
         "- Budget: " + "; ".join(budgets),
         "",

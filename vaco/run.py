@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -28,6 +29,7 @@ from vaco.algos.configs import CommonConfig
 from vaco.checkpoint import load_checkpoint
 from vaco.config import RunConfig
 from vaco.data import (
+    Batch,
     Dataset,
     DatasetInfo,
     Preprocessing,
@@ -35,14 +37,17 @@ from vaco.data import (
     fit_preprocessing,
     normalized_score,
     reference_scores,
+    sample_batch,
 )
 from vaco.data.domains import Domain, domain_of
 from vaco.data.pixels import PixelDataset
 from vaco.data.sampling import Sampler, sampler_for
 from vaco.data.sources import load_any
+from vaco.envs.make import EvalEnv, env_sizes
 from vaco.errors import VacoError
-from vaco.evaluate import EnvPool, Episodes, EvalEnv, env_sizes, evaluate
+from vaco.evaluate import EnvPool, Episodes, evaluate
 from vaco.io import write_json, write_text
+from vaco.provenance import usable_cores
 
 RUN_FILES = {
     "config": "config.yaml",
@@ -441,3 +446,48 @@ def evaluate_run(
         "seeds": seeds,
         **summarize(run, [evaluated.record(-1)], seeds),
     }
+
+
+def make_chunk(
+    update: Callable[..., Any],
+    n: int,
+    batch_size: int,
+    n_seeds: int,
+    sample: Sampler = sample_batch,
+) -> Any:
+    """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds).
+    ``sample`` draws each minibatch from the device data (`vaco.data.sampling.sampler_for`).
+
+    Several seeds run under ``vmap``; a single seed runs without it, since XLA's CPU backend
+    is slower on batched matmuls with a batch of one than on plain ones.
+    """
+
+    def one_seed(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
+        def body(c: Carry, _: None) -> tuple[Carry, dict[str, jax.Array]]:
+            key, k_batch, k_update = jax.random.split(c.key, 3)
+            state, metrics = update(c.state, sample(data, k_batch, batch_size), k_update)
+            return Carry(state, key), metrics
+
+        return jax.lax.scan(body, carry, None, length=n)
+
+    if n_seeds == 1:
+
+        def single(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
+            carry, metrics = one_seed(jax.tree_util.tree_map(lambda x: x[0], carry), data)
+            expand = jax.tree_util.tree_map
+            return expand(lambda x: x[None], carry), expand(lambda x: x[:, None], metrics)
+
+        return jax.jit(single, donate_argnums=0)
+    return jax.jit(jax.vmap(one_seed, in_axes=(0, None), out_axes=(0, 1)), donate_argnums=0)
+
+
+def resolve_parallel(config: RunConfig) -> str:
+    """``vmap`` (all seeds in one program) or ``processes`` (single-threaded processes).
+    ``auto`` takes processes on a multi-core CPU with several seeds, which
+    benchmarks/throughput.py measured faster on this project's 2-core CPU, and vmap elsewhere
+    (GPUs)."""
+    if config.parallel != "auto":
+        return config.parallel
+    if jax.default_backend() == "cpu" and len(usable_cores()) >= 2 and len(config.seeds) >= 2:
+        return "processes"
+    return "vmap"

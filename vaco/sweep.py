@@ -36,6 +36,7 @@ import yaml
 from vaco.algos import field_names
 from vaco.errors import VacoError
 from vaco.io import read_config, write_text
+from vaco.provenance import usable_cores
 from vaco.run import RunConfig, RunDir
 
 CELL_FILE = "cell.yaml"
@@ -309,9 +310,9 @@ def run_locally(
 ) -> None:
     """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
-    from vaco.parallel import UNPINNED, cores, start_worker, worker_error
+    from vaco.parallel import UNPINNED, start_worker, worker_error
 
-    available = cores()
+    available = usable_cores()
     slots = workers or len(available)
     pinned = slots <= len(available)
     queue = list(cells)
@@ -363,9 +364,7 @@ def run_on_ray(
 
     if not ray.is_initialized():
         if address == "local":
-            from vaco.parallel import cores
-
-            ray.init(num_cpus=len(cores()), include_dashboard=False, log_to_driver=False)
+            ray.init(num_cpus=len(usable_cores()), include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
     env = {} if gpus_per_cell else {"env_vars": {"XLA_FLAGS": SINGLE_THREAD_FLAGS}}

@@ -17,7 +17,6 @@ import dataclasses
 import os
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -26,58 +25,27 @@ import numpy as np
 
 from vaco.algos.base import Phase
 from vaco.checkpoint import load_checkpoint, save_checkpoint
-from vaco.data import Batch, Dataset, sample_batch
-from vaco.data.sampling import PixelArrays, Sampler, device_data
+from vaco.data import Batch, Dataset
+from vaco.data.sampling import PixelArrays, device_data
 from vaco.diagnostics import Calibration, ESSWatch, TierShares
 from vaco.errors import VacoError
 from vaco.export import export_policy
 from vaco.io import io_error, write_json
 from vaco.logs import RunLogger
-from vaco.provenance import stamp
+from vaco.plots import plot_run
+from vaco.provenance import simulator_versions, stamp
 from vaco.run import (
-    Carry,
     Progress,
     Run,
     RunConfig,
     RunDir,
+    make_chunk,
+    resolve_parallel,
     stored_config,
     stored_run,
     summarize,
 )
 from vaco.tuning import tune
-
-
-def make_chunk(
-    update: Callable[..., Any],
-    n: int,
-    batch_size: int,
-    n_seeds: int,
-    sample: Sampler = sample_batch,
-) -> Any:
-    """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds).
-    ``sample`` draws each minibatch from the device data (`vaco.data.sampling.sampler_for`).
-
-    Several seeds run under ``vmap``; a single seed runs without it, since XLA's CPU backend
-    is slower on batched matmuls with a batch of one than on plain ones.
-    """
-
-    def one_seed(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
-        def body(c: Carry, _: None) -> tuple[Carry, dict[str, jax.Array]]:
-            key, k_batch, k_update = jax.random.split(c.key, 3)
-            state, metrics = update(c.state, sample(data, k_batch, batch_size), k_update)
-            return Carry(state, key), metrics
-
-        return jax.lax.scan(body, carry, None, length=n)
-
-    if n_seeds == 1:
-
-        def single(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
-            carry, metrics = one_seed(jax.tree_util.tree_map(lambda x: x[0], carry), data)
-            expand = jax.tree_util.tree_map
-            return expand(lambda x: x[None], carry), expand(lambda x: x[:, None], metrics)
-
-        return jax.jit(single, donate_argnums=0)
-    return jax.jit(jax.vmap(one_seed, in_axes=(0, None), out_axes=(0, 1)), donate_argnums=0)
 
 
 def first_bad(metrics: dict[str, np.ndarray]) -> tuple[int, str] | None:
@@ -266,21 +234,6 @@ def train_loop(run: Run, out: RunDir, resume: bool, progress_bar: bool) -> tuple
     return Loop(run, out, resume, progress_bar).run_all()
 
 
-def resolve_parallel(config: RunConfig) -> str:
-    """``vmap`` (all seeds in one program) or ``processes`` (single-threaded processes).
-    ``auto`` takes processes on a multi-core CPU with several seeds, which
-    benchmarks/throughput.py measured faster on this project's 2-core CPU, and vmap elsewhere
-    (GPUs)."""
-    if config.parallel != "auto":
-        return config.parallel
-    cores = (
-        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    )
-    if jax.default_backend() == "cpu" and cores >= 2 and len(config.seeds) >= 2:
-        return "processes"
-    return "vmap"
-
-
 def _differences(given: RunConfig, stored: RunConfig) -> list[str]:
     return [
         f"{f.name}={getattr(given, f.name)!r} (stored {getattr(stored, f.name)!r})"
@@ -368,6 +321,7 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
         "updates": progress.global_step,
         "updates_per_s_per_seed": per_seed_rate,
         "updates_per_s_total": per_seed_rate * len(run.seeds),
+        "evaluated_with": simulator_versions(),
         **stamp(),
     }
     prep = run.prep
@@ -384,7 +338,5 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
             getattr(run.algo, "log_std_bounds", None),
         )
     write_json(out.result, result)
-    from vaco.analysis.plots import plot_run
-
     plot_run(out.root)
     return result

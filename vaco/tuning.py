@@ -23,7 +23,7 @@ import jax
 import numpy as np
 
 from vaco.data.sampling import device_data
-from vaco.run import Run
+from vaco.run import Run, make_chunk, resolve_parallel
 
 TUNE_CHUNK = 50
 TUNE_REPS = 3
@@ -41,7 +41,6 @@ def time_hypergradients(
     timed calls each, with the run's data, batch size and seeds per program (one in
     processes mode, where each process runs its own seeds)."""
     from vaco.algos import make_config
-    from vaco.train import make_chunk, resolve_parallel
 
     data = device_data(run.prep.apply(run.dataset))
     carry = run.initial_carry()

@@ -1,5 +1,8 @@
-"""Datasets: one in-memory type, readers for D4RL hdf5 and Minari, a writer, preprocessing,
-reference scores and compiled minibatch sampling."""
+"""Datasets, read and checked: the in-memory types (`Dataset` for state vectors,
+`PixelDataset` for frames held once), the readers of D4RL's hdf5, Minari and V-D4RL's files
+and vaco's hdf5 writer, each domain's conventions (`domains`), preprocessing, reference
+scores, the sanity checks every recorded tier must pass (`checks`) and compiled minibatch
+sampling. Making data (running policies in environments) is `vaco.recording`'s."""
 
 from vaco.data.d4rl import read_hdf5, write_hdf5
 from vaco.data.dataset import Dataset, DatasetInfo, check_env_compat

@@ -107,6 +107,7 @@ class Episodes:
             "ref_max_score": self.info.ref_max_score,
             "terminals": int(self.terminals.sum()),
             "timeouts": int(self.timeouts.sum()),
+            **{k: self.info.extra[k] for k in ("recorded_with",) if k in (self.info.extra or {})},
         }
 
 

@@ -47,14 +47,11 @@ from __future__ import annotations
 
 import re
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
-
-import numpy as np
+from typing import Any
 
 from vaco.data.scores import env_family
-from vaco.errors import VacoError
+from vaco.envs.make import SuccessMetric
 
-SuccessMetric = Literal["none", "success", "tasks"]
 """How an episode's success is read from its infos: ``success`` (any step's
 ``info["success"]``), ``tasks`` (Kitchen's ``episode_task_completions``, counted)."""
 
@@ -141,37 +138,6 @@ def domain_of(*names: str | None) -> Domain:
 
 
 # --- dict observations ------------------------------------------------------------------
-def _leaves(value: Any, path: str) -> list[tuple[str, np.ndarray]]:
-    if isinstance(value, dict):
-        return [leaf for key in sorted(value) for leaf in _leaves(value[key], f"{path}/{key}")]
-    return [(path, np.asarray(value))]
-
-
-def flatten_observation(
-    obs: Any, keys: tuple[str, ...] | None, name: str, batched: bool = False
-) -> np.ndarray:
-    """A dict observation as one float32 array: ``keys`` in order, nested dicts under a key
-    in sorted key order, each part flattened over its trailing axes (all but the first when
-    ``batched``, for a leading time axis). Arrays pass through as float32.
-    """
-    if not isinstance(obs, dict):
-        return np.asarray(obs, np.float32)
-    if keys is None:
-        raise VacoError(
-            f"{name}: dict observations ({', '.join(sorted(obs))}) but no flattening order is "
-            "known for this domain; flatten them into a Box dataset first"
-        )
-    missing = [k for k in keys if k not in obs]
-    if missing:
-        raise VacoError(
-            f"{name}: dict observations lack {missing} (have {sorted(obs)}); "
-            "this is not the layout of D4RL's Minari ports"
-        )
-    parts = [leaf for key in keys for _, leaf in _leaves(obs[key], key)]
-    flat = [p.reshape(len(p), -1) if batched else p.reshape(-1) for p in parts]
-    return np.concatenate(flat, axis=-1).astype(np.float32)
-
-
 # --- D4RL files of these domains --------------------------------------------------------
 D4RL_ANTMAZE_ENVS = {
     "umaze": "AntMaze_UMaze-v4",

@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo, as_float32
-from vaco.data.domains import domain_of, flatten_observation
+from vaco.data.domains import domain_of
+from vaco.envs.make import flatten_observation
 from vaco.errors import VacoError
 
 

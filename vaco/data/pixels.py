@@ -24,10 +24,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from vaco.data.dataset import DatasetInfo, Episodes
+from vaco.envs.dmc import FRAME_STACK
 from vaco.errors import VacoError
 
-FRAME_STACK = 3
-"""Frames per observation in V-D4RL's protocol (DrQ+BC's ``frame_stack``)."""
 DMC_RETURN_SCALE = (0.0, 1000.0)
 """A DeepMind Control episode's return lies in [0, 1000]; V-D4RL's scores are return / 10,
 which `vaco.data.scores.normalized_score` gives with these as the reference scores."""

@@ -36,12 +36,11 @@ import h5py
 import numpy as np
 
 from vaco.data.dataset import DatasetInfo
-from vaco.data.pixels import DMC_RETURN_SCALE, FRAME_STACK, EpisodeRows, PixelDataset, from_episodes
+from vaco.data.pixels import DMC_RETURN_SCALE, EpisodeRows, PixelDataset, from_episodes
 from vaco.envs import PIXEL_ENV_ID
+from vaco.envs.dmc import PROTOCOL
 from vaco.errors import VacoError
 
-PROTOCOL: dict[str, Any] = {"action_repeat": 2, "frame_stack": FRAME_STACK, "camera_id": 0}
-"""V-D4RL's environment settings (DrQ+BC's ``dmc.make``; quadruped uses camera 2)."""
 NPZ_KEYS = ("image", "action", "reward", "discount", "is_first", "is_last")
 HDF5_KEYS = ("observation", "action", "reward", "discount", "step_type")
 DMC_DOMAINS = (
@@ -72,7 +71,7 @@ def pixel_eval_env(task: str, size: int, max_steps: int | None = None) -> dict[s
     }
 
 
-def read_vd4rl(path: str | os.PathLike[str], stack: int = FRAME_STACK) -> PixelDataset:
+def read_vd4rl(path: str | os.PathLike[str], stack: int = PROTOCOL["frame_stack"]) -> PixelDataset:
     """Load a V-D4RL dataset folder: ``.../TASK/TIER/84px`` (hdf5 shards), ``.../64px``
     (npz episodes), or ``.../TASK/TIER`` itself, which reads its 84px folder if it has one."""
     root = Path(path)
@@ -138,11 +137,7 @@ def _info(folder: Path, layout: str, size: int, recorded: dict[str, Any]) -> Dat
             **PROTOCOL,
             "eval_env": eval_env,
             **({"recorded": recorded} if recorded else {}),
-            **(
-                {"behaviour_returns": recorded["behaviour_returns"]}
-                if "behaviour_returns" in recorded
-                else {}
-            ),
+            **{k: recorded[k] for k in ("behaviour_returns", "recorded_with") if k in recorded},
         },
     )
 

@@ -23,9 +23,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from vaco.data.vd4rl import PROTOCOL
 from vaco.errors import VacoError
 
+FRAME_STACK = 3
+"""Frames per observation in V-D4RL's protocol (DrQ+BC's ``frame_stack``)."""
+PROTOCOL: dict[str, Any] = {"action_repeat": 2, "frame_stack": FRAME_STACK, "camera_id": 0}
+"""V-D4RL's environment settings (DrQ+BC's ``dmc.make``; quadruped uses camera 2)."""
 BACKENDS = ("egl", "osmesa", "glfw")
 """MuJoCo's offscreen GL backends, in the order vaco tries them."""
 CAMERAS = {"quadruped": 2}
@@ -143,7 +146,28 @@ class _Task:
         self.env.close()
 
 
-class StateEnv(gym.Env[np.ndarray, np.ndarray]):
+class _DMCEnv(gym.Env[np.ndarray, np.ndarray]):
+    """What the state and pixel views share: the task, actions in [-1, 1], the state vector,
+    the reset of the task's random initial state, and closing."""
+
+    def __init__(self, task: str, action_repeat: int, seed: int) -> None:
+        self._task = _Task(task, action_repeat, seed)
+        self.task, self.action_dim = self._task.name, self._task.action_dim
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
+
+    def state(self) -> np.ndarray:
+        """The state vector of the current step (float32)."""
+        return self._task.state.copy()
+
+    def _reset_task(self, seed: int | None) -> None:
+        super().reset(seed=seed)
+        self._task.reset(seed)
+
+    def close(self) -> None:
+        self._task.close()
+
+
+class StateEnv(_DMCEnv):
     """One DeepMind Control task observed through its state vector (float32, dm_control's
     observations flattened), with the same action repeat, action scale and episode length
     as `PixelEnv`: what vaco trains its behaviour policies on before recording frames."""
@@ -151,29 +175,23 @@ class StateEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(
         self, task: str, action_repeat: int = PROTOCOL["action_repeat"], seed: int = 0
     ) -> None:
-        self._task = _Task(task, action_repeat, seed)
-        self.task, self.action_dim = self._task.name, self._task.action_dim
+        super().__init__(task, action_repeat, seed)
         dim = self._task.state_dim
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         del options
-        super().reset(seed=seed)
-        self._task.reset(seed)
-        return self._task.state.copy(), {}
+        self._reset_task(seed)
+        return self.state(), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         reward, terminated, truncated = self._task.step(action)
-        return self._task.state.copy(), reward, terminated, truncated, {}
-
-    def close(self) -> None:
-        self._task.close()
+        return self.state(), reward, terminated, truncated, {}
 
 
-class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
+class PixelEnv(_DMCEnv):
     """One DeepMind Control task, observed as a stack of rendered frames (a Gymnasium env).
     ``state()`` is the task's state vector at the same step, as `StateEnv` observes it."""
 
@@ -186,13 +204,11 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
         camera_id: int | None = None,
         seed: int = 0,
     ) -> None:
-        self._task = _Task(task, action_repeat, seed)
-        self.task, self.action_dim = self._task.name, self._task.action_dim
+        super().__init__(task, action_repeat, seed)
         self.size, self.action_repeat, self.stack = size, action_repeat, stack
         self.camera_id = CAMERAS.get(self._task.domain, 0) if camera_id is None else camera_id
         self.observation_shape = (3 * stack, size, size)
         self.observation_space = gym.spaces.Box(0, 255, self.observation_shape, np.uint8)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
         self._frames: deque[np.ndarray] = deque(maxlen=stack)
 
     def frame(self) -> np.ndarray:
@@ -218,17 +234,12 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
     def observation(self) -> np.ndarray:
         return np.concatenate(self._frames, axis=0)
 
-    def state(self) -> np.ndarray:
-        """The state vector of the current step (float32)."""
-        return self._task.state.copy()
-
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """A new episode's observation: its first frame, repeated ``stack`` times."""
         del options
-        super().reset(seed=seed)
-        self._task.reset(seed)
+        self._reset_task(seed)
         first = self.frame()
         self._frames.extend([first] * self.stack)
         return self.observation(), {}
@@ -239,6 +250,3 @@ class PixelEnv(gym.Env[np.ndarray, np.ndarray]):
         reward, terminated, truncated = self._task.step(action)
         self._frames.append(self.frame())
         return self.observation(), reward, terminated, truncated, {}
-
-    def close(self) -> None:
-        self._task.close()

@@ -31,8 +31,8 @@ import gymnasium as gym
 import numpy as np
 
 from vaco.data.domains import ADROIT_ENVS, ANTMAZE_EVAL_MAPS, D4RL_ANTMAZE_ENVS, KITCHEN_TASKS
+from vaco.envs.make import make_env
 from vaco.errors import VacoError
-from vaco.evaluate import make_env
 
 Behaviour = Callable[[Any, np.random.Generator], np.ndarray]
 """Maps an observation (as the environment returns it) and a generator to an action in

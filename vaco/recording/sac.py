@@ -37,7 +37,8 @@ import numpy as np
 from vaco.algos.base import Net, apply_grads, copy_params, init_net, make_optimizer, polyak
 from vaco.data.dataset import TRANSITION_KEYS
 from vaco.data.sampling import Batch
-from vaco.evaluate import env_sizes, evaluate, make_env
+from vaco.envs.make import env_sizes, make_env
+from vaco.evaluate import evaluate
 from vaco.export import export_policy
 from vaco.nets import LOG_STD_MAX, LOG_STD_MIN, GaussianPolicy, TwinQ, hidden_sizes, sample_action
 from vaco.seeding import Stream, reset_seed
@@ -186,7 +187,7 @@ def train_sac(
     ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued, also to more steps
     than the run first had (the same as a run started with that many).
     """
-    from vaco.checkpoint import load_checkpoint, save_checkpoint
+    from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
     from vaco.errors import VacoError
     from vaco.export import NumpyPolicy
     from vaco.io import write_json, write_text
@@ -205,8 +206,7 @@ def train_sac(
     ckpt_path = out / "checkpoint.npz"
     resumed_commits: list[str] = []
     if resume and ckpt_path.exists():
-        with np.load(ckpt_path, allow_pickle=False) as data:
-            saved = json.loads(str(data["__progress__"]))
+        saved = read_progress(ckpt_path)
         if {**saved["settings"], "steps": steps} != settings or steps < saved["t"]:
             raise VacoError(
                 f"{ckpt_path}: saved by a run with other settings; resume with the same "

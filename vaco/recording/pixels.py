@@ -26,6 +26,7 @@ from vaco.data.vd4rl import pixel_eval_env, write_vd4rl_hdf5
 from vaco.envs.dmc import PixelEnv, parse_task
 from vaco.errors import VacoError
 from vaco.evaluate import one_blas_thread
+from vaco.provenance import simulator_versions
 from vaco.seeding import Stream, reset_seed
 
 StatePolicy = Callable[[np.ndarray, np.random.Generator], np.ndarray]
@@ -109,6 +110,7 @@ def write_pixel_tier(
         "tier": tier,
         "seed": seed,
         "eval_env": pixel_eval_env(task, size, max_steps),
+        "recorded_with": simulator_versions(),
         **(extra or {}),
     }
     write_vd4rl_hdf5(rows, folder / "0.hdf5", recorded)
@@ -150,9 +152,9 @@ def record_pixel_sac_tiers(
     ``WORKDIR/zoo`` (medium and expert snapshots, their sampled and deterministic returns
     over ``reference_episodes``), and record ``episodes`` episodes per tier; medium-expert is
     the medium and expert tiers' episodes, one after the other. Returns each tier's folder."""
-    from vaco.behaviour.sac import train_sac
-    from vaco.data import zoo
     from vaco.envs import state_env_id
+    from vaco.recording import zoo
+    from vaco.recording.sac import train_sac
 
     unknown = [t for t in tiers if t not in PIXEL_TIERS]
     if unknown:

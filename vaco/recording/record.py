@@ -10,7 +10,7 @@ Episodes are stored contiguously, environment by environment.
 
 This module records the ``random`` tier (a uniform policy) and any vaco-exported policy
 (``policy_seedN.npz``) as a named tier, with reference scores from 100-episode averages. D4RL's
-SAC tiers (medium, medium-replay, expert, medium-expert) are in `vaco.data.zoo`.
+SAC tiers (medium, medium-replay, expert, medium-expert) are in `vaco.recording.zoo`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,10 @@ import numpy as np
 
 import vaco.envs  # noqa: F401  (registers vaco's environments)
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
+from vaco.envs.make import env_sizes, make_env
 from vaco.errors import VacoError
-from vaco.evaluate import env_sizes, make_env, one_blas_thread
+from vaco.evaluate import one_blas_thread
+from vaco.provenance import simulator_versions
 from vaco.seeding import Stream, generator, reset_seed
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -118,7 +120,7 @@ def recorded_info(
         ref_max_score=ref_max,
         tier=tier,
         source="vaco",
-        extra=extra,
+        extra={**extra, "recorded_with": simulator_versions()},
     )
 
 

@@ -36,11 +36,13 @@ from typing import Any
 
 import numpy as np
 
+from vaco.checkpoint import read_progress
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
-from vaco.data.record import Policy, collect, make_dataset, recorded_info, uniform_policy
+from vaco.envs.make import env_sizes
 from vaco.errors import VacoError
-from vaco.evaluate import env_sizes, evaluate
+from vaco.evaluate import evaluate
 from vaco.export import NumpyPolicy
+from vaco.recording.record import Policy, collect, make_dataset, recorded_info, uniform_policy
 from vaco.seeding import Stream, generator
 
 ZOO_DIR = Path(__file__).resolve().parent.parent / "zoo"
@@ -173,7 +175,7 @@ def tier_info(
     }[tier]
     extra = {
         "behaviour": behaviour,
-        "behaviour_trainer": "vaco.behaviour.sac",
+        "behaviour_trainer": "vaco.recording.sac",
         "behaviour_commit": manifest["commit"],
         "sac_steps": manifest["sac_steps"],
         "sac_seed": manifest["seed"],
@@ -255,8 +257,7 @@ def _run_record(workdir: Path) -> tuple[list[str], list[tuple[int, float]], dict
     ckpt = workdir / "checkpoint.npz"
     if not ckpt.is_file():
         raise VacoError(f"{workdir}: not a SAC training directory (no run.json or checkpoint.npz)")
-    with np.load(ckpt, allow_pickle=False) as data:
-        progress = json.loads(str(data["__progress__"]))
+    progress = read_progress(ckpt)
     lines = (workdir / "progress.jsonl").read_text().splitlines()
     snaps = [(int(d["step"]), float(d["eval_return"])) for d in map(json.loads, lines)]
     return [progress["commit"], *progress.get("resumed_commits", [])], snaps, progress["settings"]
@@ -275,8 +276,8 @@ def build_entry(
     write the zoo entry (replacing any old one). ``upto`` uses the run as it was at that step."""
     import gymnasium as gym
 
-    from vaco.data.record import average_return
     from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
+    from vaco.recording.record import average_return
 
     commits, snaps, settings = _run_record(workdir)
     if settings["env_id"] != env_id:
@@ -311,7 +312,7 @@ def build_entry(
     manifest: dict[str, Any] = {
         "env_id": env_id,
         "env_spec_version": gym.spec(env_id).version,
-        "trainer": "vaco.behaviour.sac (vaco data zoo train)",
+        "trainer": "vaco.recording.sac (vaco data zoo train)",
         "commit": commits[0],
         "resumed_at_commits": sorted(set(commits[1:]) - {commits[0]}),
         "seed": settings["seed"],
@@ -364,7 +365,7 @@ def record_sac_tiers(
     a killed run there), make a zoo entry of it in ``workdir/zoo``, and record the tiers from
     that entry, except ``medium-replay``, which is the run's real replay buffer up to the
     medium snapshot."""
-    from vaco.behaviour.sac import train_sac
+    from vaco.recording.sac import train_sac
 
     unknown = [t for t in tiers if t not in ZOO_TIERS]
     if unknown:

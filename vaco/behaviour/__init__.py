@@ -1,1 +1,0 @@
-"""Behaviour policies for recording datasets: online SAC with snapshots (issue 5, in progress)."""
