@@ -114,6 +114,11 @@ def test_sweep_on_a_local_ray(tmp_path: Path) -> None:
         ({"seeds": []}, "'seeds' is missing"),
         ({"run": {"algo": "bc"}}, "run.algo is set by the grid"),
         ({"run": {"steps": 0}}, "steps must be at least 1"),
+        ({"options": {"hidden": "wide"}}, "option hidden='wide' for bc must be of type int"),
+        (
+            {"algos": [{"label": "v", "algo": "vaco", "options": {"meta_lr": "fast"}}]},
+            "option meta_lr='fast' for vaco must be of type float",
+        ),
     ],
 )
 def test_bad_sweep_configs_are_refused_before_anything_runs(

@@ -507,7 +507,7 @@ def _print_behaviour(dataset: Any) -> None:
     known = (dataset.info.extra or {}).get("behaviour_returns") or {}
     for name, returns in known.items():
         shown = ", ".join(f"{how} {value:.1f}" for how, value in returns.items())
-        print(f"  behaviour {name}: 100-episode return {shown}")
+        print(f"  behaviour {name}: average return {shown}")
 
 
 def _print_check(dataset: Any) -> None:

@@ -61,6 +61,16 @@ def start_worker(directory: Path, core: int, *mode: str) -> subprocess.Popen[byt
         )
 
 
+def exited(running: dict[Any, subprocess.Popen[bytes]], poll_s: float = 0.2) -> dict[Any, int]:
+    """Wait ``poll_s``; then the processes of ``running`` that have exited, with their exit
+    codes, taken out of ``running`` (the one way vaco waits on its worker processes)."""
+    time.sleep(poll_s)
+    done = {key: code for key, proc in running.items() if (code := proc.poll()) is not None}
+    for key in done:
+        del running[key]
+    return done
+
+
 def worker_error(directory: Path, default: str) -> str:
     """The last line a failed worker wrote to DIR/worker.log, without its ``vaco: error:``."""
     lines = (directory / "worker.log").read_text(encoding="utf-8").strip().splitlines()
@@ -181,24 +191,20 @@ def _watch(procs: list[Any], workers: list[Worker], run: Run, progress_bar: bool
             file=sys.stderr,
             desc=f"{phases[0].name} ({len(workers)} processes)",
         )
+    running = {i: p for i, p in enumerate(procs) if p is not None}
     try:
-        while True:
-            codes = [p.poll() if p is not None else 0 for p in procs]
+        while running:
+            failed = [i for i, code in exited(running).items() if code != 0]
             if bar is not None:
                 _show(bar, [_read_progress(w.dir) for w in workers], phases, run, len(workers))
-            failed = [i for i, c in enumerate(codes) if c not in (None, 0)]
             if failed:
-                for p in procs:
-                    if p is not None and p.poll() is None:
-                        p.kill()
+                for p in running.values():
+                    p.kill()
                 wdir = workers[failed[0]].dir.root
                 raise VacoError(f"worker {wdir.name} failed: {worker_error(wdir, 'no output')}")
-            if all(c == 0 for c in codes):
-                missing = [w.dir.root.name for w in workers if not w.dir.done.exists()]
-                if missing:
-                    raise VacoError(f"workers {missing} exited without finishing; see worker.log")
-                return
-            time.sleep(0.2)
+        missing = [w.dir.root.name for w in workers if not w.dir.done.exists()]
+        if missing:
+            raise VacoError(f"workers {missing} exited without finishing; see worker.log")
     finally:
         if bar is not None:
             bar.close()

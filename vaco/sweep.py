@@ -33,7 +33,7 @@ from typing import Any
 
 import yaml
 
-from vaco.algos import field_names
+from vaco.algos import field_names, make_config
 from vaco.errors import VacoError
 from vaco.io import read_config, write_text
 from vaco.provenance import usable_cores
@@ -167,6 +167,7 @@ class SweepConfig:
                         common = {k: v for k, v in {**self.options, **extra}.items() if k in fields}
                         label = entry.label + (f"+{name}" if name else "")
                         options = {**common, **entry.options}
+                        make_config(entry.algo, options)  # a wrong field or type stops it here
                         cell = Cell(dataset.spec, label, entry.algo, options, seed, dataset.env)
                         cell_config(cell, self)  # checks the run settings
                         cells.append(cell)
@@ -310,13 +311,14 @@ def run_locally(
 ) -> None:
     """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
-    from vaco.parallel import UNPINNED, start_worker, worker_error
+    from vaco.parallel import UNPINNED, exited, start_worker, worker_error
 
     available = usable_cores()
     slots = workers or len(available)
     pinned = slots <= len(available)
     queue = list(cells)
-    running: dict[int, tuple[Cell, subprocess.Popen[bytes], float, int]] = {}
+    running: dict[int, tuple[Cell, float]] = {}
+    procs: dict[int, subprocess.Popen[bytes]] = {}
     tries: dict[str, int] = {}
     while queue or running:
         free = [s for s in range(slots) if s not in running]
@@ -324,15 +326,11 @@ def run_locally(
             slot, cell = free.pop(0), queue.pop(0)
             directory = dirs[cell.key]
             core = available[slot % len(available)] if pinned else UNPINNED
-            proc = start_worker(directory, core, "--cell")
-            write_text(directory / "worker.pid", f"{proc.pid}\n")
-            running[slot] = (cell, proc, time.perf_counter(), core)
-        time.sleep(0.2)
-        for slot, (cell, proc, started, _) in list(running.items()):
-            code = proc.poll()
-            if code is None:
-                continue
-            del running[slot]
+            procs[slot] = start_worker(directory, core, "--cell")
+            write_text(directory / "worker.pid", f"{procs[slot].pid}\n")
+            running[slot] = (cell, time.perf_counter())
+        for slot, code in exited(procs).items():
+            cell, started = running.pop(slot)
             directory = dirs[cell.key]
             took = time.perf_counter() - started
             if code == 0:

@@ -55,24 +55,33 @@ def sanity_report(dataset: Dataset | PixelDataset, max_rows: int = 200_000) -> d
     return report
 
 
-def pixel_sanity_report(dataset: PixelDataset, max_rows: int = 20_000) -> dict[str, Any]:
+def pixel_sanity_report(
+    dataset: PixelDataset, max_rows: int = 20_000, block: int = 1000
+) -> dict[str, Any]:
     """The checks of `sanity_report` for frames (see the module docstring), on at most
-    ``max_rows`` rows spread over the dataset."""
+    ``max_rows`` rows spread over the dataset, ``block`` rows at a time so that the float
+    copies stay small (20k rows of 84px stacks whole would take 10 GB as float64)."""
     rng = np.random.default_rng(0)
     n = dataset.n_transitions
     rows = np.sort(rng.choice(n, size=min(n, max_rows), replace=False))
     frames = dataset.frames
-    newest = frames[dataset.frame_index[rows]]
-    now = newest.astype(np.float32)
-    nxt = frames[dataset.frame_index[rows] + 1].astype(np.float32)
-    other = frames[rng.integers(0, len(frames), len(rows))].astype(np.float32)
-    adjacent = float(np.abs(nxt - now).mean())
-    random_pair = float(np.abs(other - now).mean()) + 1e-12
-    coherence = 1.0 - adjacent / random_pair
-    distinct = len({row.tobytes() for row in newest.reshape(len(rows), -1)}) / len(rows)
-    x = _pooled(dataset.observations(rows))
+    others = rng.integers(0, len(frames), len(rows))
+    adjacent = random_pair = 0.0
+    seen: set[bytes] = set()
+    pooled = []
+    for start in range(0, len(rows), block):
+        part = rows[start : start + block]
+        index = dataset.frame_index[part]
+        newest = frames[index]
+        now = newest.astype(np.float32)
+        adjacent += float(np.abs(frames[index + 1].astype(np.float32) - now).sum())
+        random_pair += float(np.abs(frames[others[start : start + block]] - now).sum())
+        seen.update(row.tobytes() for row in newest.reshape(len(part), -1))
+        pooled.append(_pooled(dataset.observations(part)))
+    coherence = 1.0 - adjacent / (random_pair + 1e-12)
+    distinct = len(seen) / len(rows)
     y = dataset.actions[rows].astype(np.float64)
-    r2 = _held_out_r2(x, y, rng)
+    r2 = _held_out_r2(np.concatenate(pooled), y, rng)
     report = {
         "transitions": n,
         "episodes": dataset.n_episodes,
