@@ -12,9 +12,9 @@ import pytest
 import yaml
 from conftest import write_d4rl_file
 
+from vaco.analysis.report import paper_scores, task_name
 from vaco.analysis.scoring import auroc
 from vaco.cli import main
-from vaco.report import paper_scores, task_name
 from vaco.sweep import SweepConfig, run_sweep
 
 TINY = {"hidden": 16, "batch_size": 32}
@@ -174,7 +174,7 @@ def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_pat
 
 
 def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
-    from vaco.report import Group, evaluation_noise
+    from vaco.analysis.report import Group, evaluation_noise
 
     run = tmp_path / "run"
     run.mkdir()
@@ -194,7 +194,7 @@ def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
 
 
 def test_the_report_names_simulator_versions_that_differ() -> None:
-    from vaco.report import Group, simulator_lines
+    from vaco.analysis.report import Group, simulator_lines
 
     same, other = Group("hopper-medium", "bc", "bc"), Group("hopper-medium", "iql", "iql")
     assert simulator_lines({("hopper-medium", "bc"): same}) == []

@@ -289,7 +289,7 @@ class Report:
     """Skip the weight studies (Appendices F and G), which reload every VACO run."""
 
     def main(self) -> int:
-        from vaco.report import write_report
+        from vaco.analysis.report import write_report
 
         print(f"wrote {write_report(self.runs, self.out, not self.no_studies)}")
         return 0

@@ -40,7 +40,7 @@ from vaco.io import atomic_write, mean_std, write_text
 from vaco.logs import read_metrics
 from vaco.provenance import stamp
 
-PAPER_SCORES = Path(__file__).resolve().parent / "paper_scores.yaml"
+PAPER_SCORES = Path(__file__).resolve().parents[1] / "paper_scores.yaml"
 PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco": "VACO"}
 """Our algorithm labels and the paper's method names."""
 PIXEL_PAPER_ROWS = {**PAPER_ROWS, "td3bc": "DrQ+BC"}
