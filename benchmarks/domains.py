@@ -30,9 +30,9 @@ import numpy as np
 
 from benchmarks.common import write_result
 from benchmarks.throughput import Case
+from vaco.loop.run import Run, RunConfig
 from vaco.provenance import machine_id
 from vaco.recording.ports import minari_directory, record_port
-from vaco.run import Run, RunConfig
 
 TASKS = {
     # task: (port task, obs, act, episode steps of the recording)

@@ -31,8 +31,8 @@ import numpy as np
 from benchmarks.common import write_result
 from benchmarks.throughput import BATCH, CASES, synthetic_data, time_case
 from vaco.algos import make_algorithm
+from vaco.loop.run import Carry, make_chunk
 from vaco.provenance import machine_id
-from vaco.run import Carry, make_chunk
 
 # each algorithm's main update: throughput.py's cases, and CQL
 UPDATES = [c for c in CASES if c[0] != "iql-value-phase"] + [("cql", "cql", {}, 0)]

@@ -26,8 +26,8 @@ from vaco.analysis.weights import pearson, plot_study, spearman, study_run
 from vaco.data import load_dataset
 from vaco.envs import projectile
 from vaco.io import read_assignments
-from vaco.run import RunConfig
-from vaco.train import train
+from vaco.loop.run import RunConfig
+from vaco.loop.train import train
 
 
 def main() -> None:

@@ -43,8 +43,8 @@ from vaco.data.dataset import DatasetInfo
 from vaco.data.pixels import EpisodeRows, from_episodes
 from vaco.data.sampling import PixelArrays, pixel_device_arrays, sample_pixel_batch
 from vaco.data.vd4rl import read_vd4rl, write_vd4rl_hdf5
+from vaco.loop.run import Carry, make_chunk
 from vaco.provenance import machine_id
-from vaco.run import Carry, make_chunk
 
 SPEED_ALGOS = ("bc", "td3bc", "iql", "vaco")
 

@@ -25,8 +25,8 @@ from benchmarks.common import write_result
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
 from vaco.io import read_assignments
-from vaco.run import RunConfig
-from vaco.train import train
+from vaco.loop.run import RunConfig
+from vaco.loop.train import train
 
 
 def policy_quality(policy_path: Path, heights: np.ndarray) -> tuple[float, float]:

@@ -31,7 +31,7 @@ from vaco.analysis.weights import pearson, seed_state
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
-from vaco.run import load_run
+from vaco.loop.run import load_run
 
 JUDGED = (*SIGNALS, "q", "v", "advantage")
 """Everything scored: the signals, and the critic's own values beside them."""

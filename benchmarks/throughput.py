@@ -1,5 +1,5 @@
 """Throughput of every algorithm's update at Hopper sizes, through the training loop's own
-compiled chunk (`vaco.run.make_chunk`: a `lax.scan` of updates, `vmap`-ed over seeds).
+compiled chunk (`vaco.loop.run.make_chunk`: a `lax.scan` of updates, `vmap`-ed over seeds).
 
 Hopper sizes: obs 11, act 3, batch 256, 256 hidden units, a synthetic 100k-transition dataset
 (update cost does not depend on the data's values). For each algorithm and 1, 2 and 5 seeds:
@@ -32,8 +32,8 @@ import numpy as np
 from benchmarks.common import write_result
 from vaco.algos import make_algorithm
 from vaco.data.sampling import Batch
+from vaco.loop.run import Carry, make_chunk
 from vaco.provenance import machine_id
-from vaco.run import Carry, make_chunk
 
 OBS, ACT, BATCH, N_DATA, CHUNK = 11, 3, 256, 100_000, 100
 

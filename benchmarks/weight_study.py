@@ -22,7 +22,7 @@ from typing import Any
 
 from benchmarks.common import RESULTS, write_result
 from vaco.analysis.weights import plot_study, study_run
-from vaco.logs import read_metrics
+from vaco.loop.logs import read_metrics
 from vaco.provenance import stamp_figure
 
 

@@ -12,7 +12,7 @@ from conftest import write_d4rl_file
 
 from vaco.data import load_dataset
 from vaco.data.checks import discounted_returns, row_tiers, sanity_report
-from vaco.diagnostics import ESS_PATIENCE, ESSWatch
+from vaco.loop.diagnostics import ESS_PATIENCE, ESSWatch
 
 
 def test_discounted_returns_by_hand() -> None:

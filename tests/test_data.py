@@ -182,8 +182,8 @@ def test_bad_inputs_give_one_line_errors(
 
 
 def test_env_size_mismatch_is_reported(tmp_path: Path) -> None:
-    from vaco.run import RunConfig
-    from vaco.train import train
+    from vaco.loop.run import RunConfig
+    from vaco.loop.train import train
 
     path = tmp_path / "hopper.hdf5"
     write_d4rl_file(path, [4, 4], timeout_eps=set(), obs_dim=3)

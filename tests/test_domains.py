@@ -20,10 +20,10 @@ from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of
 from vaco.envs.make import EvalEnv, env_sizes, flatten_observation, make_env
 from vaco.errors import VacoError
 from vaco.evaluate import EnvPool, Episodes, evaluate
-from vaco.parallel import worker_spec
+from vaco.loop.parallel import worker_spec
+from vaco.loop.run import Run, RunConfig, RunDir, stored_run
+from vaco.loop.train import train
 from vaco.recording.ports import minari_directory, record_port
-from vaco.run import Run, RunConfig, RunDir, stored_run
-from vaco.train import train
 
 PORTS = {
     "antmaze": ("antmaze-umaze", "vacotest/antmaze/umaze-v1"),

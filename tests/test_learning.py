@@ -13,8 +13,8 @@ import pytest
 
 from vaco.envs import projectile
 from vaco.export import NumpyPolicy
-from vaco.run import RunConfig
-from vaco.train import train
+from vaco.loop.run import RunConfig
+from vaco.loop.train import train
 
 SMALL = {"hidden": 64}
 SEEDS = (0, 1, 2)
@@ -76,7 +76,7 @@ def test_q_maximising_baselines_beat_bc_on_projectile(
 def test_meta_weights_stay_spread_and_rank_expert_data_higher(tmp_path: Path) -> None:
     from vaco.analysis.weights import pearson, study_run
     from vaco.data import load_dataset
-    from vaco.logs import read_metrics
+    from vaco.loop.logs import read_metrics
 
     run = RunConfig(
         algo="vaco",

@@ -380,8 +380,8 @@ def recorded_pixels(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_pixel_algorithm_learns_and_evaluates(
     recorded_pixels: Path, tmp_path: Path, algo: str
 ) -> None:
-    from vaco.run import RunConfig
-    from vaco.train import train
+    from vaco.loop.run import RunConfig
+    from vaco.loop.train import train
 
     config = RunConfig(
         algo=algo,

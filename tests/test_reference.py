@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from vaco.logs import read_metrics
-from vaco.run import RunConfig
-from vaco.train import train
+from vaco.loop.logs import read_metrics
+from vaco.loop.run import RunConfig
+from vaco.loop.train import train
 
 REFERENCE = json.loads((Path(__file__).parent / "data" / "reference_runs.json").read_text())
 

@@ -13,8 +13,8 @@ import pytest
 
 from vaco.errors import VacoError
 from vaco.io import atomic_write, write_json
-from vaco.parallel import UNPINNED, assign
-from vaco.run import Progress, RunConfig
+from vaco.loop.parallel import UNPINNED, assign
+from vaco.loop.run import Progress, RunConfig
 from vaco.seeding import Stream, generator, reset_seed
 
 

@@ -115,7 +115,7 @@ def test_artifacts_exist_and_parse(tmp_path: Path) -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     from vaco.checkpoint import load_checkpoint
-    from vaco.run import Run, RunConfig
+    from vaco.loop.run import Run, RunConfig
 
     run = Run(RunConfig.from_dict(config["run"]))
     carry, _ = load_checkpoint(out / "checkpoint.npz", run.initial_carry())
@@ -251,8 +251,8 @@ def test_disk_full_is_reported(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(vaco.checkpoint.np, "savez", full)
-    from vaco.run import RunConfig
-    from vaco.train import train
+    from vaco.loop.run import RunConfig
+    from vaco.loop.train import train
 
     with pytest.raises(VacoError, match="No space left on device"):
         train(
@@ -420,8 +420,8 @@ def test_collapsing_meta_weights_warn(tmp_path: Path, capsys: pytest.CaptureFixt
 def test_auto_hypergradient_is_measured_recorded_and_kept(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from vaco.run import RunDir, stored_config
-    from vaco.tuning import FORMS
+    from vaco.loop.run import RunDir, stored_config
+    from vaco.loop.tuning import FORMS
 
     out = tmp_path / "auto"
     assert _train(out, "vaco", "--no-tensorboard", "--hypergradient", "auto") == 0

@@ -3,7 +3,7 @@
 Every user error surfaces as a `VacoError`, printed as one line on stderr with exit status 2
 and no traceback; tyro reports malformed flags itself, also with status 2.
 
-``vaco train`` reads its flags from `vaco.run.RunConfig` (its field docstrings are the help
+``vaco train`` reads its flags from `vaco.loop.run.RunConfig` (its field docstrings are the help
 texts), on top of a YAML file (``--config``) or, with ``--resume DIR``, the stored run.
 """
 
@@ -144,7 +144,7 @@ class Train:
         return RunConfig.from_dict({**self.run.to_dict(), "algo": name, "options": options})
 
     def main(self) -> int:
-        from vaco.train import train
+        from vaco.loop.train import train
 
         config = self.run_config()
         if self.resume:
@@ -172,7 +172,7 @@ class Eval:
     """Print one JSON object."""
 
     def main(self) -> int:
-        from vaco.run import evaluate_run
+        from vaco.loop.run import evaluate_run
 
         result = evaluate_run(self.dir, self.episodes, self.seed)
         if self.json:
@@ -642,7 +642,7 @@ def train_defaults(argv: Sequence[str]) -> Train:
     known, _ = pre.parse_known_args(list(argv))
     run = RunConfig()
     if known.resume:
-        from vaco.run import RunDir, stored_config
+        from vaco.loop.run import RunDir, stored_config
 
         run_dir = RunDir(Path(known.resume))
         if not run_dir.config.exists():

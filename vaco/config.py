@@ -1,7 +1,7 @@
 """`RunConfig`, what a user asks of one run, apart from everything it resolves to.
 
 It imports no JAX, so that the command line parses (and answers ``--help``) without loading
-the numerical stack; `vaco.run` resolves a config into a `Run`.
+the numerical stack; `vaco.loop.run` resolves a config into a `Run`.
 """
 
 from __future__ import annotations

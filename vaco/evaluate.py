@@ -36,7 +36,7 @@ class Episodes(NamedTuple):
     success: np.ndarray | None
 
     def record(self, step: int) -> dict[str, Any]:
-        """The evaluation as a run keeps it (`vaco.run.Progress.evals`)."""
+        """The evaluation as a run keeps it (`vaco.loop.run.Progress.evals`)."""
         record: dict[str, Any] = {"step": step, "returns": self.returns.tolist()}
         if self.success is not None:
             record["success"] = self.success.tolist()

@@ -36,8 +36,8 @@ import yaml
 from vaco.algos import field_names, make_config
 from vaco.errors import VacoError
 from vaco.io import read_config, write_text
+from vaco.loop.run import RunConfig, RunDir
 from vaco.provenance import usable_cores
-from vaco.run import RunConfig, RunDir
 
 CELL_FILE = "cell.yaml"
 """A cell's description in its run directory: the sweep, label, dataset, seed and config."""
@@ -222,7 +222,7 @@ def run_or_resume(
 ) -> tuple[dict[str, Any], bool]:
     """The result of ``config`` in ``out``: read back if finished, else trained (resumed if a
     checkpoint exists); and whether it was trained now."""
-    from vaco.train import train
+    from vaco.loop.train import train
 
     run_dir = RunDir(out)
     if run_dir.result.exists():
@@ -311,7 +311,7 @@ def run_locally(
 ) -> None:
     """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
-    from vaco.parallel import UNPINNED, exited, start_worker, worker_error
+    from vaco.loop.parallel import UNPINNED, exited, start_worker, worker_error
 
     available = usable_cores()
     slots = workers or len(available)
@@ -358,7 +358,7 @@ def run_on_ray(
         import ray
     except ImportError as exc:
         raise VacoError("Ray is not installed; pip install 'vaco[ray]'") from exc
-    from vaco.parallel import SINGLE_THREAD_FLAGS
+    from vaco.loop.parallel import SINGLE_THREAD_FLAGS
 
     if not ray.is_initialized():
         if address == "local":

@@ -4,7 +4,7 @@ config fields, optimisers and target updates.
 An algorithm is a typed config, a typed state (a NamedTuple pytree) and pure update
 functions ``(state, batch, key) -> (state, metrics)``, grouped into `Phase`s (VACO's
 Algorithm 1 has a value phase, then a bi-level phase). It never logs, evaluates or
-checkpoints; `vaco.train` does that.
+checkpoints; `vaco.loop.train` does that.
 """
 
 from __future__ import annotations

@@ -178,7 +178,7 @@ class VACOConfig(ValueConfig):
     meta_use_q: bool = doc("feed Q(s, a) to the meta network (ablation: False)", True)
     hypergradient: Literal["autodiff", "closed-form", "auto"] = doc(
         "autodiff (through the unrolled inner step), closed-form (one JVP and one VJP), or auto "
-        "(a run times both on its data first and keeps the faster; vaco/tuning.py). The forms "
+        "(a run times both on its data first and keeps the faster; vaco/loop/tuning.py). The forms "
         "agree to float32 precision; over 5 interleaved passes on a 2-core CPU neither was "
         "always faster (benchmarks/hypergradient.py). autodiff is the default because a fixed "
         "form keeps fresh runs bit-identical",

@@ -304,7 +304,7 @@ class VACO(ValueAndPolicy):
         cfg = self.config
         if cfg.hypergradient not in HYPERGRADIENTS:
             raise VacoError(
-                f"hypergradient={cfg.hypergradient!r} is chosen when a run starts (vaco.tuning); "
+                f"hypergradient={cfg.hypergradient!r} is chosen when a run starts (vaco.loop.tuning); "
                 f"give one of {', '.join(HYPERGRADIENTS)} to build VACO's update directly"
             )
         critic_params = jax.lax.stop_gradient(state.critic.q.params)

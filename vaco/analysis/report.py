@@ -37,7 +37,7 @@ from vaco.data.scores import env_family
 from vaco.data.vd4rl import is_dmc_task
 from vaco.errors import VacoError
 from vaco.io import atomic_write, mean_std, write_text
-from vaco.logs import read_metrics
+from vaco.loop.logs import read_metrics
 from vaco.provenance import stamp
 
 PAPER_SCORES = Path(__file__).resolve().parents[1] / "paper_scores.yaml"

@@ -19,9 +19,9 @@ import numpy as np
 from vaco.algos.vaco import VACO, first_order_advantage
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
-from vaco.diagnostics import weight_shares
 from vaco.errors import VacoError
 from vaco.io import atomic_write
+from vaco.loop.diagnostics import weight_shares
 from vaco.provenance import stamp_figure
 
 
@@ -76,7 +76,7 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
 
 def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tuple[Any, Any, int]:
     """(run, state, seed) of one seed of a stored VACO run (its first unless ``seed``)."""
-    from vaco.run import load_run
+    from vaco.loop.run import load_run
 
     stored = load_run(Path(out))
     run = stored.run
@@ -89,7 +89,7 @@ def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tupl
 
 
 def seed_state(stored: Any, seed: int | None = None) -> tuple[Any, int]:
-    """(state, seed) of one seed of a stored run (`vaco.run.load_run`; its first unless
+    """(state, seed) of one seed of a stored run (`vaco.loop.run.load_run`; its first unless
     ``seed``): the seeds' stacked state indexed at that seed."""
     seeds = stored.run.seeds
     seed = seeds[0] if seed is None else seed

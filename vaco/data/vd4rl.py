@@ -62,7 +62,7 @@ def env_id_of(task: str) -> str:
 
 
 def pixel_eval_env(task: str, size: int, max_steps: int | None = None) -> dict[str, Any]:
-    """The stored evaluation spec of a pixel dataset (what `vaco.run.eval_env_for` reads);
+    """The stored evaluation spec of a pixel dataset (what `vaco.loop.run.eval_env_for` reads);
     ``max_steps`` cuts episodes shorter than the task's 500 actions."""
     return {
         "id": PIXEL_ENV_ID,

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from vaco.io import atomic_write  # noqa: E402
-from vaco.logs import read_metrics  # noqa: E402
+from vaco.loop.logs import read_metrics  # noqa: E402
 from vaco.provenance import stamp_figure  # noqa: E402
 
 PANELS = [

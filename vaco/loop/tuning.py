@@ -23,7 +23,7 @@ import jax
 import numpy as np
 
 from vaco.data.sampling import device_data
-from vaco.run import Run, make_chunk, resolve_parallel
+from vaco.loop.run import Run, make_chunk, resolve_parallel
 
 TUNE_CHUNK = 50
 TUNE_REPS = 3

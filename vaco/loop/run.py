@@ -61,7 +61,7 @@ RUN_FILES = {
     "done": "done",
 }
 """The files of a run directory. ``worker_spec`` and ``done`` exist only in the worker
-directories of processes mode (`vaco.parallel`): a worker's run config and preprocessing,
+directories of processes mode (`vaco.loop.parallel`): a worker's run config and preprocessing,
 and its mark that its loop finished."""
 
 
@@ -212,7 +212,7 @@ class Run:
         self.envs = EnvPool()
         """The evaluation environments, made once and reused (`close_envs` closes them)."""
         self.tuning: dict[str, Any] = {}
-        """Settings chosen by measurement when the run started (`vaco.tuning`)."""
+        """Settings chosen by measurement when the run started (`vaco.loop.tuning`)."""
 
     def hold_frames_once(self, frames: Any) -> None:
         """Point a pixel dataset at ``frames``, its device copy, so the host copy can go: on a

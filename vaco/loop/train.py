@@ -1,8 +1,8 @@
 """The one training loop, for every algorithm.
 
-`train(config, out)` resolves the run (`vaco.run`), writes its files, and runs the
+`train(config, out)` resolves the run (`vaco.loop.run`), writes its files, and runs the
 algorithm's phases in compiled chunks: ``config.chunk`` updates inside one ``lax.scan``,
-``vmap``-ed over seeds (or one process per core, `vaco.parallel`). The host sees only chunk
+``vmap``-ed over seeds (or one process per core, `vaco.loop.parallel`). The host sees only chunk
 boundaries (`Loop`): it compiles, runs a chunk, checks for NaN/inf, logs, evaluates and
 checkpoints. Algorithms never do any of that themselves.
 
@@ -27,14 +27,13 @@ from vaco.algos.base import Phase
 from vaco.checkpoint import load_checkpoint, save_checkpoint
 from vaco.data import Batch, Dataset
 from vaco.data.sampling import PixelArrays, device_data
-from vaco.diagnostics import Calibration, ESSWatch, TierShares
 from vaco.errors import VacoError
 from vaco.export import export_policy
 from vaco.io import io_error, write_json
-from vaco.logs import RunLogger
-from vaco.plots import plot_run
-from vaco.provenance import simulator_versions, stamp
-from vaco.run import (
+from vaco.loop.diagnostics import Calibration, ESSWatch, TierShares
+from vaco.loop.logs import RunLogger
+from vaco.loop.plots import plot_run
+from vaco.loop.run import (
     Progress,
     Run,
     RunConfig,
@@ -45,7 +44,8 @@ from vaco.run import (
     stored_run,
     summarize,
 )
-from vaco.tuning import tune
+from vaco.loop.tuning import tune
+from vaco.provenance import simulator_versions, stamp
 
 
 def first_bad(metrics: dict[str, np.ndarray]) -> tuple[int, str] | None:
@@ -292,7 +292,7 @@ def train(
     run = _open_run(config, run_dir, resume)
     start_wall = time.perf_counter()
     if resolve_parallel(run.run) == "processes":
-        from vaco.parallel import train_in_processes
+        from vaco.loop.parallel import train_in_processes
 
         state, progress = train_in_processes(run, run_dir, resume, progress_bar)
     else:

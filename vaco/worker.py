@@ -1,8 +1,8 @@
-"""Entry point of one worker process: ``python -m vaco._worker [--cell] DIR CORE``.
+"""Entry point of one worker process: ``python -m vaco.worker [--cell] DIR CORE``.
 
 It pins itself to its core (unless CORE is -1) and asks to die with its parent before JAX is
 imported, so XLA sizes its thread pool for one core and a killed run leaves no stray
-writers. As a worker of `vaco.parallel` it runs the training loop over its seeds in DIR,
+writers. As a worker of `vaco.loop.parallel` it runs the training loop over its seeds in DIR,
 resuming from DIR's checkpoint if there is one, and marks DIR done. With ``--cell`` it trains
 (or resumes) one sweep cell (`vaco.sweep.run_cell`).
 """
@@ -36,8 +36,8 @@ def main(argv: list[str]) -> int:
     from vaco.data import Preprocessing
     from vaco.errors import VacoError
     from vaco.io import write_text
-    from vaco.run import Run, RunConfig, RunDir
-    from vaco.train import train_loop
+    from vaco.loop.run import Run, RunConfig, RunDir
+    from vaco.loop.train import train_loop
 
     out = RunDir(wdir)
     if out.done.exists():

@@ -7,7 +7,7 @@ otherwise one process per seed, left to the OS scheduler (3 seeds on 2 cores run
 processes sharing both cores, not as 2 + 1, where one core would idle for half the run).
 
 The parent writes ``worker.yaml`` (the run config with the group's seeds, and the stored
-preprocessing) into ``OUT/workers/gN/`` and starts ``python -m vaco._worker OUT/workers/gN
+preprocessing) into ``OUT/workers/gN/`` and starts ``python -m vaco.worker OUT/workers/gN
 CORE``. The worker runs the training loop over its seeds, checkpointing into its own
 directory, and marks that it is done. The parent then merges the checkpoints, metrics and
 evaluations into ``OUT``, so the run directory looks exactly as in vmap mode (`vaco eval` and
@@ -33,9 +33,9 @@ import yaml
 from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
 from vaco.errors import VacoError
 from vaco.io import write_text
-from vaco.logs import read_metrics
+from vaco.loop.logs import read_metrics
+from vaco.loop.run import Carry, Progress, Run, RunDir
 from vaco.provenance import usable_cores
-from vaco.run import Carry, Progress, Run, RunDir
 
 SINGLE_THREAD_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
 UNPINNED = -1
@@ -49,12 +49,12 @@ class Worker(NamedTuple):
 
 
 def start_worker(directory: Path, core: int, *mode: str) -> subprocess.Popen[bytes]:
-    """``python -m vaco._worker [MODE] DIR CORE`` with single-threaded XLA, its output
-    appended to DIR/worker.log (the one way `vaco.parallel` and `vaco.sweep` start workers)."""
+    """``python -m vaco.worker [MODE] DIR CORE`` with single-threaded XLA, its output
+    appended to DIR/worker.log (the one way `vaco.loop.parallel` and `vaco.sweep` start workers)."""
     flags = (os.environ.get("XLA_FLAGS", "") + " " + SINGLE_THREAD_FLAGS).strip()
     with (directory / "worker.log").open("a", encoding="utf-8") as log:
         return subprocess.Popen(
-            [sys.executable, "-m", "vaco._worker", *mode, str(directory), str(core)],
+            [sys.executable, "-m", "vaco.worker", *mode, str(directory), str(core)],
             env=dict(os.environ, XLA_FLAGS=flags),
             stdout=log,
             stderr=subprocess.STDOUT,
