@@ -14,7 +14,7 @@ import pytest
 from vaco.errors import VacoError
 from vaco.io import atomic_write, write_json
 from vaco.loop.parallel import UNPINNED, assign
-from vaco.loop.run import Progress, RunConfig
+from vaco.loop.run import EvalRecord, Progress, RunConfig
 from vaco.seeding import Stream, generator, reset_seed
 
 
@@ -87,8 +87,11 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path: Path) -> None:
 
 
 def test_progress_round_trips_through_json() -> None:
-    p = Progress(phase=1, phase_step=20, global_step=60, evals=[{"step": 60, "returns": [[1.0]]}])
-    assert Progress.from_dict(json.loads(json.dumps(p.to_dict()))) == p
+    evals = [EvalRecord(60, [[1.0]]), EvalRecord(80, [[2.0]], [[1.0]])]
+    p = Progress(phase=1, phase_step=20, global_step=60, evals=evals)
+    stored = json.loads(json.dumps(p.to_dict()))
+    assert "success" not in stored["evals"][0]  # the checkpoint's JSON keeps its old layout
+    assert Progress.from_dict(stored) == p
 
 
 def test_minari_download_fails_clearly_offline(tmp_path: Path) -> None:

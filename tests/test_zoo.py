@@ -175,7 +175,7 @@ def test_rebuild_from_the_shipped_zoo_is_byte_identical(
             "sampled": manifest[part]["return"],
             "deterministic": manifest[part]["return_deterministic"],
         }
-        assert f"behaviour {part}: 100-episode return sampled {returns['sampled']:.1f}" in printed
+        assert f"behaviour {part}: average return sampled {returns['sampled']:.1f}" in printed
     report = sanity_report(ds)
     assert report["next_obs_continuity"] == 1.0 and report["action_r2_linear"] > 0.05
     assert "checks: next_observations continue 1.0000" in printed

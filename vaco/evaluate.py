@@ -35,13 +35,6 @@ class Episodes(NamedTuple):
     returns: np.ndarray
     success: np.ndarray | None
 
-    def record(self, step: int) -> dict[str, Any]:
-        """The evaluation as a run keeps it (`vaco.loop.run.Progress.evals`)."""
-        record: dict[str, Any] = {"step": step, "returns": self.returns.tolist()}
-        if self.success is not None:
-            record["success"] = self.success.tolist()
-        return record
-
 
 class EnvPool:
     """Environments kept between evaluations, so that a run makes each one once: evaluation

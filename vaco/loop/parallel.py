@@ -34,7 +34,7 @@ from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
 from vaco.errors import VacoError
 from vaco.io import write_text
 from vaco.loop.logs import read_metrics
-from vaco.loop.run import Carry, Progress, Run, RunDir
+from vaco.loop.run import Carry, EvalRecord, Progress, Run, RunDir
 from vaco.provenance import usable_cores
 
 SINGLE_THREAD_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
@@ -169,8 +169,8 @@ def _show(bar: Any, states: list[Progress | None], phases: list[Any], run: Run, 
     phase = phases[min(slowest.phase, len(phases) - 1)].name
     bar.set_description(f"{phase} ({n} processes)", refresh=False)
     evals = [p.evals[-1] for p in known if p.evals]
-    if len(evals) == len(known) and len({e["step"] for e in evals}) == 1:
-        scores = run.scores(np.concatenate([np.asarray(e["returns"]) for e in evals]))
+    if len(evals) == len(known) and len({e.step for e in evals}) == 1:
+        scores = run.scores(np.concatenate([np.asarray(e.returns) for e in evals]))
         if scores is not None:
             bar.set_postfix(score=f"{float(scores.mean()):.1f}", refresh=False)
     bar.update(slowest.global_step - bar.n)
@@ -213,12 +213,11 @@ def _watch(procs: list[Any], workers: list[Worker], run: Run, progress_bar: bool
 def _merge_progress(progresses: list[Progress], perm: np.ndarray) -> Progress:
     evals = []
     for records in zip(*(p.evals for p in progresses), strict=True):
-        merged: dict[str, Any] = {"step": records[0]["step"]}
-        for key in ("returns", "success"):
-            if key in records[0]:
-                values = np.concatenate([np.asarray(r[key]) for r in records])[perm]
-                merged[key] = values.tolist()
-        evals.append(merged)
+        returns = np.concatenate([np.asarray(r.returns) for r in records])[perm].tolist()
+        success = None
+        if records[0].success is not None:
+            success = np.concatenate([np.asarray(r.success) for r in records])[perm].tolist()
+        evals.append(EvalRecord(records[0].step, returns, success))
     first = progresses[0]
     return Progress(
         phase=first.phase,

@@ -96,6 +96,28 @@ class RunDir:
         return RunDir(self.root / "workers" / f"g{index}")
 
 
+@dataclass(frozen=True)
+class EvalRecord:
+    """One evaluation of every seed, as a run keeps it (and its checkpoint stores it)."""
+
+    step: int
+    """The global step it was made at (-1: a re-evaluation of a finished run)."""
+    returns: list[list[float]]
+    """Per seed, per episode: the return."""
+    success: list[list[float]] | None = None
+    """Per seed, per episode: the success metric, where the domain has one."""
+
+    def to_dict(self) -> dict[str, Any]:
+        data: dict[str, Any] = {"step": self.step, "returns": self.returns}
+        if self.success is not None:
+            data["success"] = self.success
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EvalRecord:
+        return cls(int(data["step"]), data["returns"], data.get("success"))
+
+
 @dataclass
 class Progress:
     """Where a run stands at a checkpoint."""
@@ -108,17 +130,24 @@ class Progress:
     """Updates done in all phases."""
     metrics_offset: int = 0
     """Byte length of metrics.jsonl at the checkpoint (a resumed run truncates to it)."""
-    evals: list[dict[str, Any]] = field(default_factory=list)
-    """Every evaluation so far: ``{"step": N, "returns": [[per episode] per seed]}``."""
+    evals: list[EvalRecord] = field(default_factory=list)
+    """Every evaluation so far."""
     train_time: float = 0.0
     compile_time: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        return {**dataclasses.asdict(self), "evals": [e.to_dict() for e in self.evals]}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Progress:
-        return cls(**data)
+        evals = [EvalRecord.from_dict(e) for e in data.get("evals", [])]
+        return cls(**{**data, "evals": evals})
+
+
+def eval_record(episodes: Episodes, step: int) -> EvalRecord:
+    """An evaluation's episodes as the run keeps them."""
+    success = None if episodes.success is None else episodes.success.tolist()
+    return EvalRecord(step, episodes.returns.tolist(), success)
 
 
 class Carry(NamedTuple):
@@ -370,9 +399,7 @@ LAST_EVALS = 3
 """A run's last-evaluations score averages this many evaluations (each seed's own)."""
 
 
-def summarize(
-    run: Run, evals: list[dict[str, Any]], seeds: list[int] | None = None
-) -> dict[str, Any]:
+def summarize(run: Run, evals: list[EvalRecord], seeds: list[int] | None = None) -> dict[str, Any]:
     """Per-seed final, best and last-three-mean evaluation, and mean +- std (over seeds, ddof
     0) of the final and of the last-three mean."""
     seeds = run.seeds if seeds is None else seeds
@@ -380,16 +407,16 @@ def summarize(
     summary: dict[str, Any] = {"per_seed": per_seed}
     if not evals:
         return summary
-    final = np.asarray(evals[-1]["returns"])
-    success = np.asarray(evals[-1]["success"]) if "success" in evals[-1] else None
-    history = [np.asarray(e["returns"]).mean(axis=1) for e in evals]
+    final = np.asarray(evals[-1].returns)
+    success = None if evals[-1].success is None else np.asarray(evals[-1].success)
+    history = [np.asarray(e.returns).mean(axis=1) for e in evals]
     for i, seed in enumerate(seeds):
         seed_hist = [h[i] for h in history]
         best = int(np.argmax(seed_hist))
         last = seed_hist[-LAST_EVALS:]
         entry: dict[str, Any] = {
-            "final": {"step": evals[-1]["step"], "return": float(final[i].mean())},
-            "best": {"step": evals[best]["step"], "return": float(seed_hist[best])},
+            "final": {"step": evals[-1].step, "return": float(final[i].mean())},
+            "best": {"step": evals[best].step, "return": float(seed_hist[best])},
             "last3": {"evaluations": len(last), "return": float(np.mean(last))},
         }
         if run.ref is not None:
@@ -444,7 +471,7 @@ def evaluate_run(
         "dataset": run.dataset.info.name,
         "env_id": run.env_id,
         "seeds": seeds,
-        **summarize(run, [evaluated.record(-1)], seeds),
+        **summarize(run, [eval_record(evaluated, -1)], seeds),
     }
 
 
