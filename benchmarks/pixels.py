@@ -132,7 +132,7 @@ def pixel_update_rates(
             update = _encoder_only(algo)
         key = jax.random.split(jax.random.PRNGKey(0))[None]
         carry = Carry(jax.vmap(algo.init)(key[:, 0]), key[:, 1])
-        fn = make_chunk(update, updates, batch, 1, sample)
+        fn = make_chunk(update, updates, batch, 1, sample, jax.default_backend() == "cpu")
         t0 = time.perf_counter()
         compiled[name] = fn.lower(carry, data).compile()
         carries[name], metrics = compiled[name](carry, data)  # warm-up

@@ -6,11 +6,11 @@
 # per tier, so medium-expert is 20k). BC, DrQ+BC (TD3+BC behind DrQ's encoder) and VACO,
 # 3 seeds, 300 updates per phase at batch 32 (VACO: 300 value steps, then 300 bi-level
 # steps), one evaluation of 5 episodes at the end; V-D4RL's score is return / 10. The budget
-# is this small because a pixel update is slow on this CPU: DrQ's encoder, forward and
-# backward, took 2.5-2.9 s for a batch of 64 on one core while the other core was busy
-# (about 6 GFLOP/s from XLA's CPU convolutions; an im2col formulation took 5.4 s). A cell
-# takes 10-30 minutes, the grid more than a session; it is committed cell by cell and
-# continues where it stopped.
+# is small because a pixel update is slow on this CPU: DrQ's encoder gradient took 0.7-1.0 s
+# for a batch of 32, and XLA ran it 7 times slower inside a loop, so on a CPU a pixel run's
+# chunks are unrolled (`Run.unroll_chunks`) and kept short (25 updates, each compiled).
+# BC made 0.7 s per update at batch 32 on one busy core. The grid takes more than a
+# session; it is committed cell by cell and continues where it stopped.
 #   python -m benchmarks.grid configs/table6-walker-cpu.yaml --commit
 #   vaco report benchmarks/results/table6-walker-cpu
 name: table6-walker-cpu
@@ -18,6 +18,6 @@ datasets:
   - datasets/vd4rl/walker_walk/medium_expert/84px
 algos: [bc, td3bc, vaco]
 seeds: [0, 1, 2]
-run: {steps: 300, chunk: 150, eval_every: 0, eval_episodes: 5}
+run: {steps: 300, chunk: 25, eval_every: 0, eval_episodes: 5}
 options: {batch_size: 32}
 out: benchmarks/results/table6-walker-cpu

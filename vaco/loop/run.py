@@ -255,6 +255,14 @@ class Run:
         encoder)."""
         return isinstance(self.dataset, PixelDataset)
 
+    @property
+    def unroll_chunks(self) -> bool:
+        """Whether a chunk's updates are written out rather than looped over: on pixels on a
+        CPU, where XLA ran DrQ's encoder gradient 7 times slower inside a loop (7.0 against
+        0.93-0.98 s for a batch of 32, measured with a scan of 4 updates rolled and
+        unrolled); keep such chunks short, since each update is compiled."""
+        return self.pixels and jax.default_backend() == "cpu"
+
     def build_algorithm(self, config: CommonConfig) -> Any:
         """The run's algorithm with ``config``, sized for its dataset; on pixels, wrapped
         behind DrQ's encoder (`vaco.algos.pixels`)."""
@@ -481,12 +489,15 @@ def make_chunk(
     batch_size: int,
     n_seeds: int,
     sample: Sampler = sample_batch,
+    unroll: bool = False,
 ) -> Any:
     """``n`` updates of every seed in one compiled call; metrics come back as (n, seeds).
     ``sample`` draws each minibatch from the device data (`vaco.data.sampling.sampler_for`).
 
     Several seeds run under ``vmap``; a single seed runs without it, since XLA's CPU backend
-    is slower on batched matmuls with a batch of one than on plain ones.
+    is slower on batched matmuls with a batch of one than on plain ones. ``unroll`` writes
+    the ``n`` updates out instead of looping over them: XLA's CPU backend runs convolutions
+    inside a loop about 7 times slower than outside one (`Run.unroll_chunks`).
     """
 
     def one_seed(carry: Carry, data: Batch) -> tuple[Carry, dict[str, jax.Array]]:
@@ -495,7 +506,7 @@ def make_chunk(
             state, metrics = update(c.state, sample(data, k_batch, batch_size), k_update)
             return Carry(state, key), metrics
 
-        return jax.lax.scan(body, carry, None, length=n)
+        return jax.lax.scan(body, carry, None, length=n, unroll=unroll)
 
     if n_seeds == 1:
 

@@ -124,6 +124,7 @@ class Loop:
                 self.run.config.batch_size,
                 len(self.run.seeds),
                 self.run.sample,
+                self.run.unroll_chunks,
             )
             self.compiled[(index, n)] = chunk.lower(self.carry, self.data).compile()
             self.progress.compile_time += time.perf_counter() - t0

@@ -52,7 +52,9 @@ def time_hypergradients(
         options = {**run.domain_options, **run.run.options, "hypergradient": form}
         algo = run.build_algorithm(make_config(run.run.algo, options))
         update = algo.phases(chunk)[-1].update
-        chunk_fn = make_chunk(update, chunk, run.config.batch_size, n_seeds, run.sample)
+        chunk_fn = make_chunk(
+            update, chunk, run.config.batch_size, n_seeds, run.sample, run.unroll_chunks
+        )
         own = jax.tree_util.tree_map(lambda x: x.copy(), carry)
         compiled[form] = chunk_fn.lower(own, data).compile()
         carries[form], _ = compiled[form](own, data)  # warm-up
