@@ -12,9 +12,10 @@ from pathlib import Path
 import pytest
 
 from vaco.errors import VacoError
+from vaco.evaluate import EvalRecord
 from vaco.io import atomic_write, write_json
 from vaco.loop.parallel import UNPINNED, assign
-from vaco.loop.run import EvalRecord, Progress, RunConfig
+from vaco.loop.run import Progress, RunConfig
 from vaco.seeding import Stream, generator, reset_seed
 
 

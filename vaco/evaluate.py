@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -28,12 +28,40 @@ from vaco.envs.make import EvalEnv, SuccessMetric
 from vaco.seeding import Stream, reset_seed
 
 
+@dataclass(frozen=True)
+class EvalRecord:
+    """One evaluation of every seed, as a run keeps it (`vaco.loop.run.Progress.evals`,
+    which every checkpoint stores)."""
+
+    step: int
+    """The global step it was made at (-1: a re-evaluation of a finished run)."""
+    returns: list[list[float]]
+    """Per seed, per episode: the return."""
+    success: list[list[float]] | None = None
+    """Per seed, per episode: the success metric, where the domain has one."""
+
+    def to_dict(self) -> dict[str, Any]:
+        data: dict[str, Any] = {"step": self.step, "returns": self.returns}
+        if self.success is not None:
+            data["success"] = self.success
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EvalRecord:
+        return cls(int(data["step"]), data["returns"], data.get("success"))
+
+
 class Episodes(NamedTuple):
     """Per seed and episode: the return, and the success metric (None when the env has
     none): 1/0 for a goal reached at any step, or the number of tasks completed."""
 
     returns: np.ndarray
     success: np.ndarray | None
+
+    def record(self, step: int) -> EvalRecord:
+        """The evaluation as a run keeps it."""
+        success = None if self.success is None else self.success.tolist()
+        return EvalRecord(step, self.returns.tolist(), success)
 
 
 class EnvPool:

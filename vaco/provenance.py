@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import platform
 import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -48,8 +49,6 @@ SIMULATORS = ("mujoco", "gymnasium", "gymnasium-robotics", "dm-control")
 def simulator_versions() -> dict[str, str]:
     """The installed version of each of `SIMULATORS` (read from the package metadata, so
     nothing is imported); a package that is not installed is left out."""
-    from importlib import metadata
-
     found = {}
     for name in SIMULATORS:
         try:

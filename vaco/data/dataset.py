@@ -90,7 +90,7 @@ class Episodes:
 
     def summarize(self, shape: dict[str, Any]) -> dict[str, Any]:
         """The summary, with ``shape`` (the observations' size) after the episode count."""
-        returns = self.episode_returns
+        returns, extra = self.episode_returns, self.info.extra or {}
         return {
             "name": self.info.name,
             "source": self.info.source,
@@ -107,7 +107,7 @@ class Episodes:
             "ref_max_score": self.info.ref_max_score,
             "terminals": int(self.terminals.sum()),
             "timeouts": int(self.timeouts.sum()),
-            **{k: self.info.extra[k] for k in ("recorded_with",) if k in (self.info.extra or {})},
+            **({"recorded_with": extra["recorded_with"]} if "recorded_with" in extra else {}),
         }
 
 

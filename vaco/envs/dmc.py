@@ -97,42 +97,49 @@ def parse_task(task: str) -> tuple[str, str]:
     return domain, rest
 
 
-class _Task:
-    """One loaded suite task: actions in [-1, 1] scaled to its bounds, each repeated
-    ``action_repeat`` simulator steps with the rewards summed, and its state observation
-    flattened (dm_control's dict of arrays, in the order the task returns them)."""
+class _DMCEnv(gym.Env[np.ndarray, np.ndarray]):
+    """What the state and pixel views share: one loaded suite task, actions in [-1, 1]
+    scaled to its bounds and each repeated ``action_repeat`` simulator steps with the rewards
+    summed, its state vector (dm_control's dict of arrays flattened, in the order the task
+    returns them), the seeded reset of its random initial state, and closing."""
 
     def __init__(self, task: str, action_repeat: int, seed: int) -> None:
         suite = dm_control_suite()
         domain, name = parse_task(task)
         if (domain, name) not in suite.ALL_TASKS:
             raise VacoError(f"{task}: not a dm_control suite task; see dm_control.suite.ALL_TASKS")
-        self.domain, self.name = domain, f"{domain}_{name}"
+        self.domain, self.task = domain, f"{domain}_{name}"
         self.action_repeat = action_repeat
-        self.env = suite.load(domain, name, task_kwargs={"random": seed}, visualize_reward=False)
-        spec = self.env.action_spec()
-        self.low, self.high = spec.minimum.astype(np.float64), spec.maximum.astype(np.float64)
+        self._env = suite.load(domain, name, task_kwargs={"random": seed}, visualize_reward=False)
+        spec = self._env.action_spec()
+        self._low, self._high = spec.minimum.astype(np.float64), spec.maximum.astype(np.float64)
         self.action_dim = int(spec.shape[0])
-        self.state_dim = sum(int(np.prod(v.shape)) for v in self.env.observation_spec().values())
-        self.state = np.zeros(self.state_dim, np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
+        self.state_dim = sum(int(np.prod(v.shape)) for v in self._env.observation_spec().values())
+        self._state = np.zeros(self.state_dim, np.float32)
+
+    def state(self) -> np.ndarray:
+        """The state vector of the current step (float32)."""
+        return self._state.copy()
 
     def _keep(self, step: Any) -> None:
-        self.state = np.concatenate(
+        self._state = np.concatenate(
             [np.asarray(v, np.float32).reshape(-1) for v in step.observation.values()]
         )
 
-    def reset(self, seed: int | None) -> None:
+    def _reset_task(self, seed: int | None) -> None:
+        super().reset(seed=seed)
         if seed is not None:  # dm_control's tasks draw their initial states from task.random
-            self.env.task.random.seed(seed % 2**32)
-        self._keep(self.env.reset())
+            self._env.task.random.seed(seed % 2**32)
+        self._keep(self._env.reset())
 
-    def step(self, action: np.ndarray) -> tuple[float, bool, bool]:
+    def _step_task(self, action: np.ndarray) -> tuple[float, bool, bool]:
         """(summed reward, terminated, truncated) after ``action_repeat`` simulator steps."""
         a = np.clip(np.asarray(action, np.float64), -1.0, 1.0)
-        scaled = self.low + (a + 1.0) * 0.5 * (self.high - self.low)
+        scaled = self._low + (a + 1.0) * 0.5 * (self._high - self._low)
         reward, step = 0.0, None
         for _ in range(self.action_repeat):
-            step = self.env.step(scaled)
+            step = self._env.step(scaled)
             reward += float(step.reward or 0.0)
             if step.last():
                 break
@@ -143,28 +150,7 @@ class _Task:
 
     def close(self) -> None:
         """Free the renderer now, not in ``__del__`` at interpreter exit."""
-        self.env.close()
-
-
-class _DMCEnv(gym.Env[np.ndarray, np.ndarray]):
-    """What the state and pixel views share: the task, actions in [-1, 1], the state vector,
-    the reset of the task's random initial state, and closing."""
-
-    def __init__(self, task: str, action_repeat: int, seed: int) -> None:
-        self._task = _Task(task, action_repeat, seed)
-        self.task, self.action_dim = self._task.name, self._task.action_dim
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.action_dim,), np.float32)
-
-    def state(self) -> np.ndarray:
-        """The state vector of the current step (float32)."""
-        return self._task.state.copy()
-
-    def _reset_task(self, seed: int | None) -> None:
-        super().reset(seed=seed)
-        self._task.reset(seed)
-
-    def close(self) -> None:
-        self._task.close()
+        self._env.close()
 
 
 class StateEnv(_DMCEnv):
@@ -176,8 +162,7 @@ class StateEnv(_DMCEnv):
         self, task: str, action_repeat: int = PROTOCOL["action_repeat"], seed: int = 0
     ) -> None:
         super().__init__(task, action_repeat, seed)
-        dim = self._task.state_dim
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.state_dim,), np.float32)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -187,7 +172,7 @@ class StateEnv(_DMCEnv):
         return self.state(), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        reward, terminated, truncated = self._task.step(action)
+        reward, terminated, truncated = self._step_task(action)
         return self.state(), reward, terminated, truncated, {}
 
 
@@ -205,8 +190,8 @@ class PixelEnv(_DMCEnv):
         seed: int = 0,
     ) -> None:
         super().__init__(task, action_repeat, seed)
-        self.size, self.action_repeat, self.stack = size, action_repeat, stack
-        self.camera_id = CAMERAS.get(self._task.domain, 0) if camera_id is None else camera_id
+        self.size, self.stack = size, stack
+        self.camera_id = CAMERAS.get(self.domain, 0) if camera_id is None else camera_id
         self.observation_shape = (3 * stack, size, size)
         self.observation_space = gym.spaces.Box(0, 255, self.observation_shape, np.uint8)
         self._frames: deque[np.ndarray] = deque(maxlen=stack)
@@ -214,7 +199,7 @@ class PixelEnv(_DMCEnv):
     def frame(self) -> np.ndarray:
         """The current frame, (3, size, size) uint8."""
         try:
-            image = self._task.env.physics.render(self.size, self.size, camera_id=self.camera_id)
+            image = self._env.physics.render(self.size, self.size, camera_id=self.camera_id)
         except Exception as exc:  # the GL backend fails at the first render
             _quiet_failed_context()
             backend = os.environ.get("MUJOCO_GL")
@@ -247,6 +232,6 @@ class PixelEnv(_DMCEnv):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """(observation, summed reward, terminated, truncated, info) after ``action_repeat``
         simulator steps."""
-        reward, terminated, truncated = self._task.step(action)
+        reward, terminated, truncated = self._step_task(action)
         self._frames.append(self.frame())
         return self.observation(), reward, terminated, truncated, {}

@@ -32,9 +32,10 @@ import yaml
 
 from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
 from vaco.errors import VacoError
+from vaco.evaluate import EvalRecord
 from vaco.io import write_text
 from vaco.loop.logs import read_metrics
-from vaco.loop.run import Carry, EvalRecord, Progress, Run, RunDir
+from vaco.loop.run import Carry, Progress, Run, RunDir
 from vaco.provenance import usable_cores
 
 SINGLE_THREAD_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"

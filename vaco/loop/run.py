@@ -45,7 +45,7 @@ from vaco.data.sampling import Sampler, sampler_for
 from vaco.data.sources import load_any
 from vaco.envs.make import EvalEnv, env_sizes
 from vaco.errors import VacoError
-from vaco.evaluate import EnvPool, Episodes, evaluate
+from vaco.evaluate import EnvPool, Episodes, EvalRecord, evaluate
 from vaco.io import write_json, write_text
 from vaco.provenance import usable_cores
 
@@ -96,28 +96,6 @@ class RunDir:
         return RunDir(self.root / "workers" / f"g{index}")
 
 
-@dataclass(frozen=True)
-class EvalRecord:
-    """One evaluation of every seed, as a run keeps it (and its checkpoint stores it)."""
-
-    step: int
-    """The global step it was made at (-1: a re-evaluation of a finished run)."""
-    returns: list[list[float]]
-    """Per seed, per episode: the return."""
-    success: list[list[float]] | None = None
-    """Per seed, per episode: the success metric, where the domain has one."""
-
-    def to_dict(self) -> dict[str, Any]:
-        data: dict[str, Any] = {"step": self.step, "returns": self.returns}
-        if self.success is not None:
-            data["success"] = self.success
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> EvalRecord:
-        return cls(int(data["step"]), data["returns"], data.get("success"))
-
-
 @dataclass
 class Progress:
     """Where a run stands at a checkpoint."""
@@ -142,12 +120,6 @@ class Progress:
     def from_dict(cls, data: dict[str, Any]) -> Progress:
         evals = [EvalRecord.from_dict(e) for e in data.get("evals", [])]
         return cls(**{**data, "evals": evals})
-
-
-def eval_record(episodes: Episodes, step: int) -> EvalRecord:
-    """An evaluation's episodes as the run keeps them."""
-    success = None if episodes.success is None else episodes.success.tolist()
-    return EvalRecord(step, episodes.returns.tolist(), success)
 
 
 class Carry(NamedTuple):
@@ -479,7 +451,7 @@ def evaluate_run(
         "dataset": run.dataset.info.name,
         "env_id": run.env_id,
         "seeds": seeds,
-        **summarize(run, [eval_record(evaluated, -1)], seeds),
+        **summarize(run, [evaluated.record(-1)], seeds),
     }
 
 

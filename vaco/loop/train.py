@@ -38,7 +38,6 @@ from vaco.loop.run import (
     Run,
     RunConfig,
     RunDir,
-    eval_record,
     make_chunk,
     resolve_parallel,
     stored_config,
@@ -177,7 +176,7 @@ class Loop:
             return
         returns, success = episodes
         g = self.progress.global_step
-        self.progress.evals.append(eval_record(episodes, g))
+        self.progress.evals.append(episodes.record(g))
         for i, seed in enumerate(self.run.seeds):
             row = {
                 "eval/return_mean": float(returns[i].mean()),

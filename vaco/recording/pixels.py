@@ -23,10 +23,14 @@ import numpy as np
 
 from vaco.data.pixels import EpisodeRows
 from vaco.data.vd4rl import pixel_eval_env, write_vd4rl_hdf5
+from vaco.envs import state_env_id
 from vaco.envs.dmc import PixelEnv, parse_task
 from vaco.errors import VacoError
 from vaco.evaluate import one_blas_thread
+from vaco.export import NumpyPolicy
 from vaco.provenance import simulator_versions
+from vaco.recording import zoo
+from vaco.recording.sac import train_sac
 from vaco.seeding import Stream, reset_seed
 
 StatePolicy = Callable[[np.ndarray, np.random.Generator], np.ndarray]
@@ -40,8 +44,6 @@ def uniform_state_policy(act_dim: int) -> StatePolicy:
 
 def snapshot_policy(path: str | Path) -> StatePolicy:
     """A SAC snapshot acting on states, its actions sampled (as D4RL's tiers were)."""
-    from vaco.export import NumpyPolicy
-
     policy = NumpyPolicy.load(path)
     return lambda state, rng: policy.sample(state[None], rng)[0]
 
@@ -152,10 +154,6 @@ def record_pixel_sac_tiers(
     ``WORKDIR/zoo`` (medium and expert snapshots, their sampled and deterministic returns
     over ``reference_episodes``), and record ``episodes`` episodes per tier; medium-expert is
     the medium and expert tiers' episodes, one after the other. Returns each tier's folder."""
-    from vaco.envs import state_env_id
-    from vaco.recording import zoo
-    from vaco.recording.sac import train_sac
-
     unknown = [t for t in tiers if t not in PIXEL_TIERS]
     if unknown:
         raise VacoError(f"unknown pixel tier(s) {unknown}; choose from {', '.join(PIXEL_TIERS)}")

@@ -16,16 +16,19 @@ SAC tiers (medium, medium-replay, expert, medium-expert) are in `vaco.recording.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import vaco.envs  # noqa: F401  (registers vaco's environments)
-from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
+from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo, episode_starts_from_flags
+from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
 from vaco.envs.make import env_sizes, make_env
 from vaco.errors import VacoError
-from vaco.evaluate import one_blas_thread
+from vaco.evaluate import evaluate, one_blas_thread
+from vaco.export import NumpyPolicy
 from vaco.provenance import simulator_versions
 from vaco.seeding import Stream, generator, reset_seed
 
@@ -97,8 +100,6 @@ def _collect(
 
 def average_return(policy: Policy, env_id: str, episodes: int, seed: int) -> float:
     """Mean undiscounted return over ``episodes`` full episodes (D4RL used 100)."""
-    from vaco.evaluate import evaluate
-
     return float(
         evaluate(
             lambda o: policy(o.reshape(-1, o.shape[-1])).reshape(*o.shape[:-1], -1),
@@ -126,10 +127,6 @@ def recorded_info(
 
 def make_dataset(arrays: dict[str, np.ndarray], info: DatasetInfo) -> Dataset:
     """A recorded dataset; its metadata also counts the transitions and episodes."""
-    from dataclasses import replace
-
-    from vaco.data.dataset import episode_starts_from_flags
-
     starts = episode_starts_from_flags(arrays["terminals"], arrays["timeouts"])
     counts = {"transitions": len(arrays["rewards"]), "episodes": len(starts)}
     return Dataset(
@@ -153,15 +150,11 @@ def record_tier(
     table when the environment belongs to a D4RL family (an expert of our own is not trained
     yet).
     """
-    from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
-
     obs_dim, act_dim, low, high = env_sizes(env_id)
     if tier == "random":
         policy = uniform_policy(low, high, generator(Stream.ACTION_NOISE, seed))
         how = "uniform random actions"
     elif policy_path is not None:
-        from vaco.export import NumpyPolicy
-
         policy = NumpyPolicy.load(policy_path)
         if policy.obs_mean.shape[0] != obs_dim or policy.low.shape[0] != act_dim:
             raise VacoError(

@@ -35,12 +35,16 @@ import jax.numpy as jnp
 import numpy as np
 
 from vaco.algos.base import Net, apply_grads, copy_params, init_net, make_optimizer, polyak
+from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
 from vaco.data.dataset import TRANSITION_KEYS
 from vaco.data.sampling import Batch
 from vaco.envs.make import env_sizes, make_env
+from vaco.errors import VacoError
 from vaco.evaluate import evaluate
-from vaco.export import export_policy
+from vaco.export import NumpyPolicy, export_policy
+from vaco.io import write_json, write_text
 from vaco.nets import LOG_STD_MAX, LOG_STD_MIN, GaussianPolicy, TwinQ, hidden_sizes, sample_action
+from vaco.provenance import commit_id
 from vaco.seeding import Stream, reset_seed
 
 
@@ -187,12 +191,6 @@ def train_sac(
     ``checkpoint.npz``; with ``resume`` an existing checkpoint is continued, also to more steps
     than the run first had (the same as a run started with that many).
     """
-    from vaco.checkpoint import load_checkpoint, read_progress, save_checkpoint
-    from vaco.errors import VacoError
-    from vaco.export import NumpyPolicy
-    from vaco.io import write_json, write_text
-    from vaco.provenance import commit_id
-
     cfg = config or SACConfig()
     if cfg.learning_starts < cfg.batch_size or cfg.train_every < 1:
         raise VacoError("SAC needs learning_starts >= batch_size and train_every >= 1")

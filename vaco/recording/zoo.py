@@ -34,15 +34,25 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from vaco.checkpoint import read_progress
 from vaco.data.dataset import TRANSITION_KEYS, Dataset, DatasetInfo
+from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
 from vaco.envs.make import env_sizes
 from vaco.errors import VacoError
 from vaco.evaluate import evaluate
 from vaco.export import NumpyPolicy
-from vaco.recording.record import Policy, collect, make_dataset, recorded_info, uniform_policy
+from vaco.recording.record import (
+    Policy,
+    average_return,
+    collect,
+    make_dataset,
+    recorded_info,
+    uniform_policy,
+)
+from vaco.recording.sac import train_sac
 from vaco.seeding import Stream, generator
 
 ZOO_DIR = Path(__file__).resolve().parent.parent / "zoo"
@@ -274,11 +284,6 @@ def build_entry(
 ) -> Path:
     """Pick the medium and expert snapshots of a SAC run, measure the reference returns, and
     write the zoo entry (replacing any old one). ``upto`` uses the run as it was at that step."""
-    import gymnasium as gym
-
-    from vaco.data.scores import D4RL_REFERENCE_SCORES, env_family
-    from vaco.recording.record import average_return
-
     commits, snaps, settings = _run_record(workdir)
     if settings["env_id"] != env_id:
         raise VacoError(f"{workdir} trained {settings['env_id']}, not {env_id}")
@@ -365,8 +370,6 @@ def record_sac_tiers(
     a killed run there), make a zoo entry of it in ``workdir/zoo``, and record the tiers from
     that entry, except ``medium-replay``, which is the run's real replay buffer up to the
     medium snapshot."""
-    from vaco.recording.sac import train_sac
-
     unknown = [t for t in tiers if t not in ZOO_TIERS]
     if unknown:
         raise VacoError(f"unknown tier(s) {unknown}; choose from {', '.join(ZOO_TIERS)}")
