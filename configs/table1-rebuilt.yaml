@@ -7,13 +7,16 @@
 # datasets (as `vaco data record hopper-medium-expert-v5 --no-minari` does), skips the cells
 # already committed under `out`, and commits each new cell as it finishes;
 # `vaco report benchmarks/results/table1-rebuilt` renders what has finished.
+# vaco-wstates is VACO with outer_states=weighted: the outer objective averages Q over the
+# weighted batch, so the weights can value states (benchmarks/results/vaco-design.md);
+# `python -m benchmarks.grid configs/table1-rebuilt.yaml --labels vaco-wstates --commit`.
 name: table1-rebuilt
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
   - datasets/Hopper-v5-medium-replay.hdf5
   - datasets/Walker2d-v5-medium-expert.hdf5
   - datasets/Walker2d-v5-medium-replay.hdf5
-algos: [bc, td3bc, iql, vaco]
+algos: [bc, td3bc, iql, vaco, {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}]
 seeds: [0, 1, 2]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-rebuilt

@@ -135,8 +135,9 @@ def _hyper_problem(
 
 
 def test_hypergradient_closed_form_matches_autodiff() -> None:
-    for eta in (1e-3, 0.1):
+    for eta, weighted in ((1e-3, False), (0.1, False), (1e-3, True)):
         problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(0), hidden=32, eta=eta)
+        problem = problem._replace(weighted_states=weighted)
         v1, g1, i1 = hypergradient_autodiff(problem, alpha, phi)
         v2, g2, i2 = hypergradient_closed_form(problem, alpha, phi)
         assert float(v1) == pytest.approx(float(v2), rel=1e-6)
@@ -194,7 +195,7 @@ def test_hypergradient_matches_central_finite_differences() -> None:
             phi_prime = virtual_step(
                 problem.policy_apply, phi, batch, problem.weight_fn(unravel(vec)), problem.eta
             )
-            return outer_objective(problem, phi_prime)
+            return outer_objective(problem, phi_prime, problem.weight_fn(unravel(vec)))
 
         h = 1e-5
         fd = (objective(flat + h * direction) - objective(flat - h * direction)) / (2 * h)
@@ -339,7 +340,10 @@ def test_virtual_step_and_outer_objective_by_hand() -> None:
     problem = OuterProblem(
         lambda alpha: weights, policy_apply, q_fn, batch, obs, jnp.asarray(0.5), 0.1
     )
-    assert float(outer_objective(problem, phi_prime)) == pytest.approx(0.3125, abs=1e-6)
+    assert float(outer_objective(problem, phi_prime, weights)) == pytest.approx(0.3125, abs=1e-6)
+    weighted = problem._replace(weighted_states=True)
+    # over the weighted states: mean(-w * Q) = (0.3025 + 3 * 0.01) / 2 = 0.16625, / 0.5
+    assert float(outer_objective(weighted, phi_prime, weights)) == pytest.approx(0.3325, abs=1e-6)
 
 
 def test_bounded_meta_output_and_meta_step_counts() -> None:

@@ -204,6 +204,15 @@ class VACOConfig(ValueConfig):
         "action over the policy's (benchmarks/signal_study.py, vaco-design.md)",
         "paper",
     )
+    outer_states: Literal["data", "weighted"] = doc(
+        "the states the outer objective J_pi averages over. data: the batch as sampled, Eq. 6 "
+        "as the paper writes it. weighted: the batch under the meta weights, J = mean(-w * "
+        "Q(s, pi_phi'(s))), standing in for the imitator's own state distribution (a policy "
+        "that clones the weighted data visits the weighted data's states), so dJ/dw_i also "
+        "holds the value of the sample's state under the policy. Action-only signals are near "
+        "zero where medium and expert states do not overlap (signal_study.py, vaco-design.md)",
+        "data",
+    )
     meta_use_advantage: bool = doc(
         "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
         "standardised over the batch like Q",

@@ -141,15 +141,21 @@ class OuterProblem(NamedTuple):
     """Size of the virtual inner step."""
     center: jax.Array | None = None
     """A batch-mean action gradient to remove from the objective (``meta_signal="centered"``)."""
+    weighted_states: bool = False
+    """Average the outer objective over the weighted batch (``outer_states="weighted"``)."""
 
 
-def outer_objective(problem: OuterProblem, params: Any) -> jax.Array:
+def outer_objective(problem: OuterProblem, params: Any, weights: jax.Array) -> jax.Array:
     """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``; with a ``center``
-    ``g``, ``mean(-(Q(s, pi) - g . pi)) / q_scale``, whose action gradient has batch mean 0."""
+    ``g``, ``mean(-(Q(s, pi) - g . pi)) / q_scale``, whose action gradient has batch mean 0.
+    With ``weighted_states`` the mean runs over the weighted batch, ``mean(-w * Q) / q_scale``
+    (the weights normalised to mean 1), so J also depends on ``weights`` directly."""
     actions = problem.policy_apply(params, problem.noisy_obs)
     q = problem.q_fn(problem.batch.observations, actions)
     if problem.center is not None:
         q = q - actions @ problem.center
+    if problem.weighted_states:
+        q = weights * q
     return -jnp.mean(q) / problem.q_scale
 
 
@@ -188,8 +194,9 @@ def hypergradient_autodiff(
     p = problem
 
     def objective(alpha: Any) -> jax.Array:
-        phi_prime = virtual_step(p.policy_apply, policy_params, p.batch, p.weight_fn(alpha), p.eta)
-        return outer_objective(p, phi_prime)
+        weights = p.weight_fn(alpha)
+        phi_prime = virtual_step(p.policy_apply, policy_params, p.batch, weights, p.eta)
+        return outer_objective(p, phi_prime, weights)
 
     value, grad_alpha = jax.value_and_grad(objective)(meta_params)
     weights = jax.lax.stop_gradient(p.weight_fn(meta_params))
@@ -199,7 +206,8 @@ def hypergradient_autodiff(
 def hypergradient_closed_form(
     problem: OuterProblem, meta_params: Any, policy_params: Any
 ) -> tuple[jax.Array, Any, InnerStep]:
-    """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP).
+    """``dJ/dalpha = sum_i -(eta / B) <grad J(phi'), grad l_i(phi)> dw_i/dalpha`` (one JVP, one VJP),
+    plus ``sum_i dJ/dw_i dw_i/dalpha`` at fixed ``phi'`` when J averages over weighted states.
 
     Returns ``(J, dJ/dalpha, inner step at phi)``; the inner gradient is the one the real
     policy step reuses, so it is computed once.
@@ -208,13 +216,15 @@ def hypergradient_closed_form(
     weights, weight_vjp = jax.vjp(p.weight_fn, meta_params)
     inner = inner_gradient(p.policy_apply, policy_params, p.batch, weights)
     phi_prime = sgd_step(policy_params, inner.grads, p.eta)
-    value, grad_j = jax.value_and_grad(lambda params: outer_objective(p, params))(phi_prime)
+    value, (grad_j, direct) = jax.value_and_grad(
+        lambda params, w: outer_objective(p, params, w), argnums=(0, 1)
+    )(phi_prime, weights)
 
     def losses(params: Any) -> jax.Array:
         return per_sample_bc_losses(p.policy_apply(params, p.batch.observations), p.batch.actions)
 
     _, inner_products = jax.jvp(losses, (policy_params,), (grad_j,))
-    cotangent = -(p.eta / weights.shape[0]) * inner_products
+    cotangent = -(p.eta / weights.shape[0]) * inner_products + direct
     (grad_alpha,) = weight_vjp(cotangent)
     return value, grad_alpha, inner
 
@@ -233,8 +243,10 @@ def hypergradient_local(
     obs, actions = p.batch.observations, p.batch.actions
     advantage = first_order_advantage(p.q_fn, obs, actions, inner.pred) / p.q_scale
     batch = weights.shape[0]
-    (grad_alpha,) = weight_vjp(-(2.0 * p.eta / batch**2) * advantage)
-    value = outer_objective(p, sgd_step(policy_params, inner.grads, p.eta))
+    value, direct = jax.value_and_grad(
+        lambda w: outer_objective(p, sgd_step(policy_params, inner.grads, p.eta), w)
+    )(weights)
+    (grad_alpha,) = weight_vjp(-(2.0 * p.eta / batch**2) * advantage + direct)
     return value, grad_alpha, inner
 
 
@@ -322,7 +334,14 @@ class VACO(ValueAndPolicy):
 
         meta_params = state.meta.params
         problem = OuterProblem(
-            weight_fn, self.policy.net.apply, q_fn, batch, noisy_obs, q_scale, cfg.virtual_lr
+            weight_fn,
+            self.policy.net.apply,
+            q_fn,
+            batch,
+            noisy_obs,
+            q_scale,
+            cfg.virtual_lr,
+            weighted_states=cfg.outer_states == "weighted",
         )
         if cfg.meta_signal == "centered":
             center = batch_mean_action_gradient(problem, state.policy.params)
