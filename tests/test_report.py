@@ -121,6 +121,21 @@ def test_auroc_by_hand() -> None:
     assert auroc(scores, positive) == pytest.approx((3 + 1.5) / 6)
 
 
+def test_tier_shares_and_weight_by_step_by_hand() -> None:
+    from vaco.analysis.scoring import tier_shares, weight_by_step
+
+    weight = np.array([1.0, 3.0, 2.0, 2.0, 2.0])
+    tier = np.array(["medium", "medium", "expert", "expert", "expert"])
+    step = np.array([0, 60, 0, 60, 120])
+    shares = tier_shares(weight, tier)
+    assert shares["medium"] == {"weight": 0.4, "rows": 0.4}
+    by_step = weight_by_step(weight, step, tier)
+    assert (by_step[0]["from"], by_step[0]["to"], by_step[-1]["to"]) == (0, 50, None)
+    assert by_step[1]["medium"] == {"rows": 1, "mean_weight": 3.0}
+    assert by_step[2]["medium"] == {"rows": 0, "mean_weight": None}
+    assert weight_by_step(weight, step, None)[0]["all"] == {"rows": 2, "mean_weight": 1.5}
+
+
 def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Path) -> None:
     from vaco.data import load_dataset, write_hdf5
 

@@ -368,6 +368,19 @@ class Score:
         print(f"{'Pearson with return':<28}{p['meta_weight']:>14.3f}{p['iql_advantage']:>16.3f}")
         for pair, a in result["auroc"].items():
             print(f"{'AUROC ' + pair:<28}{a['meta_weight']:>14.3f}{a['iql_advantage']:>16.3f}")
+        for tier, share in result.get("tier_shares", {}).items():
+            print(f"{tier}: {share['weight']:.3f} of the weight on {share['rows']:.3f} of the rows")
+        names = [k for k in result["by_step"][0] if k not in ("from", "to")]
+        print("mean weight by steps into the episode: " + ", ".join(names))
+        for b in result["by_step"]:
+            span = f"{b['from']}-{b['to'] or ''}"
+            cells = [
+                "-"
+                if b[t]["mean_weight"] is None
+                else f"{b[t]['mean_weight']:.3f} ({b[t]['rows']})"
+                for t in names
+            ]
+            print(f"  {span:>10}  " + "   ".join(cells))
         order = np.argsort(-w, kind="stable")
         n = min(self.top, len(order))
         for title, picks in (("best", order[:n]), ("worst", order[::-1][:n])):

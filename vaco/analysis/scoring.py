@@ -25,6 +25,8 @@ from vaco.io import atomic_write, write_text
 
 TIER_ORDER = ("random", "medium-replay", "medium", "expert")
 """Known tiers from worst to best (others sort by their mean return)."""
+STEP_BINS = (0, 50, 100, 200, 400, 700, 1000)
+"""Edges of the steps-into-the-episode bins of `weight_by_step` (the last bin is open)."""
 
 
 def auroc(scores: np.ndarray, positive: np.ndarray) -> float:
@@ -36,6 +38,42 @@ def auroc(scores: np.ndarray, positive: np.ndarray) -> float:
         return float("nan")
     ranks = rankdata(np.concatenate([pos, neg]))  # ties get their average rank
     return float((ranks[: len(pos)].sum() - len(pos) * (len(pos) + 1) / 2) / (len(pos) * len(neg)))
+
+
+def tier_shares(weight: np.ndarray, row_tier: np.ndarray) -> dict[str, dict[str, float]]:
+    """Each tier's share of the total weight beside its share of the rows (equal shares:
+    no preference)."""
+    total = weight.sum()
+    return {
+        str(t): {
+            "weight": float(weight[row_tier == t].sum() / total),
+            "rows": float(np.mean(row_tier == t)),
+        }
+        for t in sorted(set(row_tier.tolist()))
+    }
+
+
+def weight_by_step(
+    weight: np.ndarray, step: np.ndarray, row_tier: np.ndarray | None
+) -> list[dict[str, Any]]:
+    """Mean weight of the rows ``STEP_BINS[k] <= step < STEP_BINS[k + 1]`` steps into their
+    episode, per tier: it shows whether weights rank the tiers or the phase of an episode
+    (where one tier's episodes end early, its rows sit in the early bins)."""
+    tiers = np.zeros(len(weight), "<U1") if row_tier is None else row_tier
+    rows = []
+    edges = (*STEP_BINS, np.inf)
+    for lo, hi in zip(edges, edges[1:], strict=False):
+        in_bin = (step >= lo) & (step < hi)
+        entry: dict[str, Any] = {"from": int(lo), "to": None if hi == np.inf else int(hi)}
+        for t in sorted(set(tiers.tolist())):
+            mask = in_bin & (tiers == t)
+            key = t or "all"
+            entry[key] = {
+                "rows": int(mask.sum()),
+                "mean_weight": float(weight[mask].mean()) if mask.any() else None,
+            }
+        rows.append(entry)
+    return rows
 
 
 def score_run(
@@ -78,7 +116,12 @@ def score_run(
             "iql_advantage": pearson(episode_advantage, returns),
         },
         "auroc": {},
+        "by_step": weight_by_step(
+            per["weight"], np.arange(len(ep)) - data.episode_starts[ep], tiers
+        ),
     }
+    if tiers is not None:
+        result["tier_shares"] = tier_shares(per["weight"], tiers)
     if episode_tier is not None:
         names = sorted(
             set(episode_tier.tolist()),
