@@ -21,6 +21,10 @@ algos:
 - label: vaco
   algo: vaco
   options: {}
+- label: vaco-wstates
+  algo: vaco
+  options:
+    outer_states: weighted
 seeds:
 - 0
 - 1
