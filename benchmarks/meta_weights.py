@@ -76,7 +76,7 @@ def main() -> None:
             "weight_share_expert": float(w[expert].sum() / w.sum()),
             "weight_mean_expert": float(w[expert].mean()),
             "weight_mean_medium": float(w[~expert].mean()),
-            "score": result["per_seed"][str(seed)]["final"]["score"],
+            "score": result.per_seed[seed].final.score,
         }
         rows.append(row)
         plot_study(study, RESULTS / f"meta-weights-{args.tag}-seed{seed}.png")

@@ -77,7 +77,7 @@ def run_algo(
         "angle_error_deg": errors.tolist(),
         "angle_error_mean": float(errors.mean()),
         "angle_error_std": float(errors.std()),
-        "score_mean": result.get("score_mean"),
+        "score_mean": result.score_mean,
         "wall_s": wall,
     }
     if algo.startswith("vaco"):

@@ -177,6 +177,28 @@ def test_centered_and_local_meta_signals() -> None:
     assert np.allclose(inner.pred, pi, atol=1e-6)
 
 
+def test_weighted_signal_is_the_weighted_outer_objectives_hypergradient() -> None:
+    """`vaco.analysis.signal`'s ``weighted`` preference, scaled by eta / B, is -dJ/dw at
+    uniform weights for J averaged over the weighted states (``outer_states="weighted"``)."""
+    from vaco.analysis.signal import batch_signals
+
+    problem, _, phi = _hyper_problem(jax.random.PRNGKey(4), hidden=16, eta=1e-2)
+    obs, actions, eta = problem.batch.observations, problem.batch.actions, problem.eta
+    q_scale = jnp.mean(jnp.abs(problem.q_fn(obs, actions))) + 1e-6
+
+    def objective(w: jax.Array) -> jax.Array:
+        phi_prime = virtual_step(problem.policy_apply, phi, problem.batch, w, eta)
+        return -jnp.mean(w * problem.q_fn(obs, problem.policy_apply(phi_prime, obs))) / q_scale
+
+    b = obs.shape[0]
+    by_autodiff = -jax.grad(objective)(jnp.ones(b))
+    signals = batch_signals(
+        problem.policy_apply, problem.q_fn, lambda o: jnp.zeros(o.shape[0]), phi, obs, actions, eta
+    )
+    assert np.allclose(by_autodiff, eta / b * signals["weighted"], rtol=1e-4, atol=1e-7)
+    assert not np.allclose(signals["weighted"], signals["raw"])
+
+
 def test_hypergradient_matches_central_finite_differences() -> None:
     with jax.enable_x64(True):
         problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(1), eta=0.05)

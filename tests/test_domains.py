@@ -151,10 +151,11 @@ def test_every_algorithm_trains_and_evaluates_in_the_real_env(
             parallel="vmap",
         )
         result = train(config, out, progress_bar=False)
-        assert result["domain"] == domain, algo
-        assert np.isfinite(result["score_mean"]), algo
-        assert result["success_metric"] == ("tasks" if domain == "kitchen" else "success")
-        assert 0.0 <= result["success_mean"] <= (4.0 if domain == "kitchen" else 1.0)
+        assert result.domain == domain, algo
+        assert result.score_mean is not None and np.isfinite(result.score_mean), algo
+        assert result.success_metric == ("tasks" if domain == "kitchen" else "success")
+        assert result.success_mean is not None
+        assert 0.0 <= result.success_mean <= (4.0 if domain == "kitchen" else 1.0)
         stored = yaml.safe_load((out / "config.yaml").read_text())
         assert stored["domain"]["name"] == domain
 

@@ -129,5 +129,7 @@ def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> Non
         train(run, tmp_path / algo, progress_bar=False)
     result = study(str(tmp_path / "iql"), str(tmp_path / "bc"), batches=7)
     at_bc = result["at_policy"]["bc"]
-    print({name: round(at_bc[name]["auroc_expert"], 3) for name in ("raw", "local", "q")})
+    print(
+        {name: round(at_bc[name]["auroc_expert"], 3) for name in ("raw", "local", "weighted", "q")}
+    )
     assert at_bc["local"]["auroc_expert"] > 0.9

@@ -406,7 +406,7 @@ def test_every_pixel_algorithm_learns_and_evaluates(
     ]
     assert losses[-1] < losses[0], losses
     assert any(k.endswith("/encoder_loss") for r in rows for k in r)
-    assert np.isfinite(result["per_seed"]["0"]["final"]["return"])  # 40 actions from pixels
+    assert np.isfinite(result.per_seed[0].final.ret)  # 40 actions from pixels
     assert (
         json.loads((tmp_path / algo / "dataset.json").read_text())["env_id"] == "vaco/DMCPixels-v0"
     )

@@ -15,6 +15,8 @@ from conftest import write_d4rl_file
 from vaco.analysis.report import paper_scores, task_name
 from vaco.analysis.scoring import auroc
 from vaco.cli import main
+from vaco.errors import VacoError
+from vaco.results import Point, RunResult, SeedResult
 from vaco.sweep import SweepConfig, run_sweep
 
 TINY = {"hidden": 16, "batch_size": 32}
@@ -60,25 +62,18 @@ def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
     text = (out / "report.md").read_text()
     # the table's numbers are the seeds' final scores, recomputed here
     for label in ("vaco", "bc-awr", "vaco-no-q"):
-        finals = [
-            json.loads(
-                (
-                    sweep_root / "projectile-medium-expert" / label / f"seed{s}" / "result.json"
-                ).read_text()
-            )["per_seed"][str(s)]["final"]["score"]
-            for s in (0, 1)
-        ]
-        assert f"{np.mean(finals):.1f} ± {np.std(finals):.1f} (n=2)" in text
         results = [
-            json.loads(
-                (
-                    sweep_root / "projectile-medium-expert" / label / f"seed{s}" / "result.json"
-                ).read_text()
-            )["per_seed"][str(s)]
+            RunResult.read(
+                sweep_root / "projectile-medium-expert" / label / f"seed{s}" / "result.json"
+            ).per_seed[s]
             for s in (0, 1)
         ]
-        last3 = [r["last3"]["score"] for r in results]
-        assert all(r["last3"]["evaluations"] == 1 for r in results)  # one evaluation per run
+        finals = [r.final.score for r in results]
+        assert f"{np.mean(finals):.1f} ± {np.std(finals):.1f} (n=2)" in text
+        last3 = [r.last3.score for r in results if r.last3 is not None]
+        assert all(
+            r.last3 is not None and r.last3.evaluations == 1 for r in results
+        )  # one evaluation per run
         assert f"{np.mean(last3):.1f} ± {np.std(last3):.1f} (n=2)" in text.split("last three")[1]
     # with two seeds a pair of methods is decided when it differs by more than 2 s.e.
     decided = text.split("## Which comparisons the seeds decide")[1].split("##")[0]
@@ -119,6 +114,28 @@ def test_auroc_by_hand() -> None:
     positive = np.array([True, True, False, False, False])
     # pairs (pos, neg): 0.9 beats all 3; 0.4 beats 0.1, ties 0.4 (half), loses to 0.6
     assert auroc(scores, positive) == pytest.approx((3 + 1.5) / 6)
+
+
+def test_run_result_keeps_result_json_layout(tmp_path: Path) -> None:
+    entry = SeedResult(
+        Point(12.5, 40.0, step=100, success=0.5),
+        Point(20.0, 60.0, step=50),
+        Point(15.0, 45.0, evaluations=3),
+    )
+    result = RunResult("bc", "d.hdf5", "Hopper-v5", [3], {3: entry}, score_mean=40.0, score_std=0.0)
+    data = result.to_dict()
+    assert data["per_seed"]["3"] == {
+        "final": {"step": 100, "return": 12.5, "score": 40.0, "success": 0.5},
+        "best": {"step": 50, "return": 20.0, "score": 60.0},
+        "last3": {"evaluations": 3, "return": 15.0, "score": 45.0},
+    }
+    assert "updates" not in data and "evaluated_with" not in data  # unset fields stay out
+    path = tmp_path / "result.json"
+    path.write_text(json.dumps(data))
+    assert RunResult.read(path) == result
+    path.write_text('{"algo": "bc"')  # cut short
+    with pytest.raises(VacoError, match="result.json: not a readable result.json"):
+        RunResult.read(path)
 
 
 def test_tier_shares_and_weight_by_step_by_hand() -> None:

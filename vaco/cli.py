@@ -24,27 +24,29 @@ import tyro
 from vaco.config import RunConfig, Seeds
 from vaco.errors import VacoError
 from vaco.io import mean_std, read_config
+from vaco.results import RunResult
 
 Flag = Annotated[bool, tyro.conf.FlagCreatePairsOff]
 
 
-def _print_table(result: dict[str, Any]) -> None:
-    print(f"{result['algo']} on {result['dataset']} ({result.get('env_id')})")
+def _print_table(result: RunResult) -> None:
+    print(f"{result.algo} on {result.dataset} ({result.env_id})")
     print(f"{'seed':>6} {'final return':>14} {'final score':>12} {'best score':>11}")
-    for seed, entry in result.get("per_seed", {}).items():
-        fs, bs = entry["final"].get("score"), entry["best"].get("score")
-        shown = [f"{s:.2f}" if s is not None else "None" for s in (fs, bs)]
-        print(f"{seed:>6} {entry['final']['return']:>14.3f} {shown[0]:>12} {shown[1]:>11}")
-    if "score_mean" in result:
+    for seed, entry in result.per_seed.items():
+        shown = [
+            f"{s:.2f}" if s is not None else "None" for s in (entry.final.score, entry.best.score)
+        ]
+        print(f"{seed:>6} {entry.final.ret:>14.3f} {shown[0]:>12} {shown[1]:>11}")
+    if result.score_mean is not None:
         print(
-            f"normalised score: {mean_std(result['score_mean'], result['score_std'], 2)} "
-            f"over {len(result['seeds'])} seeds"
+            f"normalised score: {mean_std(result.score_mean, result.score_std, 2)} "
+            f"over {len(result.seeds)} seeds"
         )
-    elif "return_mean" in result:
-        print(f"return: {mean_std(result['return_mean'], result['return_std'], 3)}")
-    if "success_mean" in result:
-        what = "tasks completed" if result["success_metric"] == "tasks" else "success rate"
-        print(f"{what}: {mean_std(result['success_mean'], result['success_std'], 3)}")
+    elif result.return_mean is not None:
+        print(f"return: {mean_std(result.return_mean, result.return_std, 3)}")
+    if result.success_mean is not None:
+        what = "tasks completed" if result.success_metric == "tasks" else "success rate"
+        print(f"{what}: {mean_std(result.success_mean, result.success_std, 3)}")
 
 
 _ALGO_TYPES: dict[str, type] = {}
@@ -176,7 +178,7 @@ class Eval:
 
         result = evaluate_run(self.dir, self.episodes, self.seed)
         if self.json:
-            print(json.dumps(result))
+            print(json.dumps(result.to_dict()))
         else:
             _print_table(result)
         return 0
@@ -222,9 +224,9 @@ class Compare:
         )
         print(f"{'algorithm':<16} {'normalised score':>18} {'return':>18} {'updates/s/seed':>15}")
         for r in rows:
-            score = mean_std(r["score_mean"], r["score_std"], 2) if "score_mean" in r else "-"
-            ret = mean_std(r["return_mean"], r["return_std"], 3) if "return_mean" in r else "-"
-            print(f"{r['algo']:<16} {score:>18} {ret:>18} {r['updates_per_s_per_seed']:>15.0f}")
+            score = "-" if r.score_mean is None else mean_std(r.score_mean, r.score_std, 2)
+            ret = "-" if r.return_mean is None else mean_std(r.return_mean, r.return_std, 3)
+            print(f"{r.algo:<16} {score:>18} {ret:>18} {r.updates_per_s_per_seed:>15.0f}")
         print(f"artifacts: {self.out}/<algorithm>/ (result.json, curves.png, metrics.jsonl)")
         return 0
 

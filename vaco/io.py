@@ -89,6 +89,7 @@ def read_assignments(items: list[str]) -> dict[str, Any]:
     return out
 
 
-def mean_std(mean: float, std: float, digits: int = 1) -> str:
-    """A mean and its spread as every table and printout of vaco writes them: ``12.3 ± 4.5``."""
-    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+def mean_std(mean: float, std: float | None, digits: int = 1) -> str:
+    """A mean and its spread as every table and printout of vaco writes them: ``12.3 ± 4.5``
+    (the mean alone where there is no spread)."""
+    return f"{mean:.{digits}f}" if std is None else f"{mean:.{digits}f} ± {std:.{digits}f}"

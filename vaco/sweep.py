@@ -22,7 +22,6 @@ turns the directory into tables and figures.
 from __future__ import annotations
 
 import dataclasses
-import json
 import subprocess
 import sys
 import time
@@ -38,6 +37,7 @@ from vaco.errors import VacoError
 from vaco.io import read_config, write_text
 from vaco.loop.run import RunConfig, RunDir
 from vaco.provenance import usable_cores
+from vaco.results import RunResult
 
 CELL_FILE = "cell.yaml"
 """A cell's description in its run directory: the sweep, label, dataset, seed and config."""
@@ -209,7 +209,7 @@ def prepare_cell(out: Path, cell: Cell, sweep: SweepConfig) -> Path:
     return directory
 
 
-def run_cell(directory: str | Path) -> dict[str, Any]:
+def run_cell(directory: str | Path) -> RunResult:
     """Train (or resume, or read back) the cell stored in ``directory``; its result."""
     directory = Path(directory)
     spec = yaml.safe_load((directory / CELL_FILE).read_text(encoding="utf-8"))
@@ -219,14 +219,14 @@ def run_cell(directory: str | Path) -> dict[str, Any]:
 
 def run_or_resume(
     config: RunConfig, out: Path, progress_bar: bool = True
-) -> tuple[dict[str, Any], bool]:
+) -> tuple[RunResult, bool]:
     """The result of ``config`` in ``out``: read back if finished, else trained (resumed if a
     checkpoint exists); and whether it was trained now."""
     from vaco.loop.train import train
 
     run_dir = RunDir(out)
     if run_dir.result.exists():
-        return json.loads(run_dir.result.read_text(encoding="utf-8")), False
+        return RunResult.read(run_dir.result), False
     resume = run_dir.config.exists() and run_dir.has_checkpoint()
     if run_dir.config.exists() and not resume:
         # stopped before its first checkpoint: nothing to keep
@@ -235,13 +235,14 @@ def run_or_resume(
     return train(config, out, resume=resume, progress_bar=progress_bar), True
 
 
-def cell_line(cell: Cell, result: dict[str, Any], seconds: float | None = None) -> str:
-    entry = result.get("per_seed", {}).get(str(cell.seed), {})
-    final, best = entry.get("final", {}), entry.get("best", {})
-    if "score" in final:
-        shown = f"score {final['score']:.1f} (best {best['score']:.1f})"
+def cell_line(cell: Cell, result: RunResult, seconds: float | None = None) -> str:
+    entry = result.seed(cell.seed)
+    if entry is None:
+        shown = "no evaluation"
+    elif entry.final.score is not None and entry.best.score is not None:
+        shown = f"score {entry.final.score:.1f} (best {entry.best.score:.1f})"
     else:
-        shown = f"return {final.get('return', float('nan')):.3f}"
+        shown = f"return {entry.final.ret:.3f}"
     took = f", {seconds:.0f} s" if seconds is not None else ""
     return f"{cell.key}: {shown}{took}"
 
@@ -279,7 +280,7 @@ def run_sweep(
         log = bar.write
     report: dict[str, Any] = {"done": [], "failed": {}, "out": str(root)}
 
-    def finished(cell: Cell, result: dict[str, Any] | None, error: str | None, took: float) -> None:
+    def finished(cell: Cell, result: RunResult | None, error: str | None, took: float) -> None:
         if result is not None:
             report["done"].append(cell.key)
             log(cell_line(cell, result, took))
@@ -307,7 +308,7 @@ def run_locally(
     dirs: dict[str, Path],
     workers: int | None,
     max_retries: int,
-    finished: Callable[[Cell, dict[str, Any] | None, str | None, float], None],
+    finished: Callable[[Cell, RunResult | None, str | None, float], None],
 ) -> None:
     """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
@@ -334,8 +335,7 @@ def run_locally(
             directory = dirs[cell.key]
             took = time.perf_counter() - started
             if code == 0:
-                result = json.loads(RunDir(directory).result.read_text(encoding="utf-8"))
-                finished(cell, result, None, took)
+                finished(cell, RunResult.read(RunDir(directory).result), None, took)
             elif code < 0 and tries.get(cell.key, 0) < max_retries:
                 tries[cell.key] = tries.get(cell.key, 0) + 1
                 queue.insert(0, cell)  # killed by a signal: resume it first
@@ -348,7 +348,7 @@ def run_on_ray(
     dirs: dict[str, Path],
     address: str,
     max_retries: int,
-    finished: Callable[[Cell, dict[str, Any] | None, str | None, float], None],
+    finished: Callable[[Cell, RunResult | None, str | None, float], None],
     gpus_per_cell: float = 0.0,
 ) -> None:
     """Each cell a Ray task of one CPU and ``gpus_per_cell`` GPUs (``max_retries``: Ray starts
@@ -376,7 +376,8 @@ def run_on_ray(
         for ref in ready:
             cell = pending.pop(ref)
             try:
-                finished(cell, ray.get(ref), None, time.perf_counter() - started)
+                result = RunResult.from_dict(ray.get(ref))
+                finished(cell, result, None, time.perf_counter() - started)
             except Exception as exc:  # a task that failed for good carries its error
                 finished(
                     cell, None, str(exc).strip().splitlines()[-1], time.perf_counter() - started
@@ -384,7 +385,8 @@ def run_on_ray(
 
 
 def _ray_cell(directory: str) -> dict[str, Any]:
-    return run_cell(directory)
+    """A Ray task's return value: the result as plain data."""
+    return run_cell(directory).to_dict()
 
 
 def compare(
@@ -393,7 +395,7 @@ def compare(
     out: str | Path,
     progress_bar: bool = True,
     log: Callable[[str], None] | None = None,
-) -> list[dict[str, Any]]:
+) -> list[RunResult]:
     """Train every algorithm in ``algos`` with ``base``'s dataset, seeds and budget, into
     ``out/ALGO``; returns their results in order."""
     results = []

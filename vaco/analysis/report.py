@@ -39,6 +39,7 @@ from vaco.errors import VacoError
 from vaco.io import atomic_write, mean_std, write_text
 from vaco.loop.logs import read_metrics
 from vaco.provenance import stamp
+from vaco.results import RunResult
 
 PAPER_SCORES = Path(__file__).resolve().parents[1] / "paper_scores.yaml"
 PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco": "VACO"}
@@ -122,39 +123,39 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         run = result_path.parent
         if "workers" in run.parts:
             continue
-        result = json.loads(result_path.read_text(encoding="utf-8"))
+        result = RunResult.read(result_path)
         stored = yaml.safe_load((run / "config.yaml").read_text(encoding="utf-8"))
         cell_file = run / "cell.yaml"
         cell = yaml.safe_load(cell_file.read_text(encoding="utf-8")) if cell_file.exists() else {}
         dataset_json = json.loads((run / "dataset.json").read_text(encoding="utf-8"))
-        name = cell.get("dataset_name") or Path(result["dataset"]).stem
-        label = cell.get("label") or result["algo"]
-        group = groups.setdefault((name, label), Group(name, label, result["algo"]))
+        name = cell.get("dataset_name") or Path(result.dataset).stem
+        label = cell.get("label") or result.algo
+        group = groups.setdefault((name, label), Group(name, label, result.algo))
         group.source = dataset_json["dataset"].get("source")
         run_cfg = stored["run"]
         group.budget = {
-            "steps_per_phase": result.get("steps_per_phase"),
+            "steps_per_phase": result.steps_per_phase,
             "eval_every": run_cfg.get("eval_every"),
-            "eval_episodes": result.get("eval_episodes", run_cfg.get("eval_episodes")),
-            "final_eval_episodes": result.get("final_eval_episodes"),
+            "eval_episodes": result.eval_episodes or run_cfg.get("eval_episodes"),
+            "final_eval_episodes": result.final_eval_episodes,
         }
-        for seed, entry in result.get("per_seed", {}).items():
-            if "score" not in entry["final"] or int(seed) in group.seeds:
+        for seed, entry in result.per_seed.items():
+            if entry.final.score is None or entry.best.score is None or seed in group.seeds:
                 continue
-            group.seeds.append(int(seed))
-            group.finals.append(entry["final"]["score"])
-            group.bests.append(entry["best"]["score"])
-            if "score" in entry.get("last3", {}):
-                group.last3s.append(entry["last3"]["score"])
-            if "success" in entry["final"]:
-                group.successes.append(entry["final"]["success"])
+            group.seeds.append(seed)
+            group.finals.append(entry.final.score)
+            group.bests.append(entry.best.score)
+            if entry.last3 is not None and entry.last3.score is not None:
+                group.last3s.append(entry.last3.score)
+            if entry.final.success is not None:
+                group.successes.append(entry.final.success)
         group.runs.append(run)
-        group.references.append(result.get("reference_scores"))
-        group.train_time.append(result["train_time_s"] / max(len(result["seeds"]), 1))
-        group.updates.append(result["updates"])
-        group.stamps.add((result.get("commit", "unknown"), result.get("machine", "unknown")))
+        group.references.append(result.reference_scores)
+        group.train_time.append((result.train_time_s or 0.0) / max(len(result.seeds), 1))
+        group.updates.append(result.updates or 0)
+        group.stamps.add((result.commit or "unknown", result.machine or "unknown"))
         recorded = dataset_json["dataset"].get("recorded_with", {})
-        evaluated = result.get("evaluated_with", {})
+        evaluated = result.evaluated_with
         for package in sorted(set(recorded) & set(evaluated)):
             if recorded[package] != evaluated[package]:
                 group.simulators.add((package, recorded[package], evaluated[package]))

@@ -16,7 +16,10 @@ shares through the policy's tangent kernel:
 - ``cosine``: ``p_i / |grad_phi l_i|``, per-sample gradients normalised;
 - ``l2rw``: ``max(p_i, 0)`` normalised over the batch, L2RW's rule;
 - ``local``: ``(a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i))``, the first-order advantage of the
-  sample's action over the policy's at its own state (the own term with an identity kernel).
+  sample's action over the policy's at its own state (the own term with an identity kernel);
+- ``weighted``: what ``outer_states="weighted"`` rewards, ``p_i`` plus the direct term of an
+  outer objective averaged over the weighted states, ``Q(s_i, pi_phi'(s_i)) / (eta q_scale)``
+  in ``p_i``'s units: the value of the sample's state under the stepped policy.
 
 and the quantities they are judged against: the critic's ``Q(s, a)``, IQL's ``V(s)`` and
 ``Q - V``. `benchmarks/signal_study.py` correlates them with each other and with the
@@ -34,7 +37,7 @@ import jax.numpy as jnp
 from vaco.algos.bc import per_sample_bc_losses
 from vaco.algos.vaco import action_gradient
 
-SIGNALS = ("raw", "own", "centered", "cosine", "l2rw", "local")
+SIGNALS = ("raw", "own", "centered", "cosine", "l2rw", "local", "weighted")
 """The per-sample hypergradient preferences `batch_signals` computes."""
 
 
@@ -95,6 +98,8 @@ def batch_signals(
         return _dot(jax.grad(outer_i)(phi_prime), g_l), jnp.sqrt(_dot(g_l, g_l))
 
     own, norms = jax.vmap(own_and_norm)(obs, actions)
+    # -dJ/dw_i = (eta / B) p_i + Q(s_i, pi_phi'(s_i)) / (B q_scale) for J over weighted states
+    state_value = q_fn(obs, policy_apply(phi_prime, obs)) / (eta * q_scale)
     clipped = jnp.maximum(raw, 0.0)
     v = v_fn(obs)
     return {
@@ -104,6 +109,7 @@ def batch_signals(
         "cosine": raw / (norms + 1e-12),
         "l2rw": clipped / (jnp.sum(clipped) + 1e-12),
         "local": jnp.sum((actions - pi) * grad_a, axis=-1),
+        "weighted": raw + state_value,
         "q": q_data,
         "v": v,
         "advantage": q_data - v,

@@ -48,6 +48,7 @@ from vaco.errors import VacoError
 from vaco.evaluate import EnvPool, Episodes, EvalRecord, evaluate
 from vaco.io import write_json, write_text
 from vaco.provenance import usable_cores
+from vaco.results import Point, RunResult, SeedResult
 
 RUN_FILES = {
     "config": "config.yaml",
@@ -380,55 +381,61 @@ LAST_EVALS = 3
 
 
 def summarize(run: Run, evals: list[EvalRecord], seeds: list[int] | None = None) -> dict[str, Any]:
-    """Per-seed final, best and last-three-mean evaluation, and mean +- std (over seeds, ddof
-    0) of the final and of the last-three mean."""
+    """`RunResult`'s evaluation fields: per seed the final, best and last-three-mean
+    evaluation, and mean +- std (over seeds, ddof 0) of the final and of the last-three mean."""
     seeds = run.seeds if seeds is None else seeds
-    per_seed: dict[str, Any] = {}
-    summary: dict[str, Any] = {"per_seed": per_seed}
     if not evals:
-        return summary
+        return {}
     final = np.asarray(evals[-1].returns)
     success = None if evals[-1].success is None else np.asarray(evals[-1].success)
     history = [np.asarray(e.returns).mean(axis=1) for e in evals]
+
+    def score(value: Any) -> float | None:
+        return None if run.ref is None else float(np.mean(normalized_score(value, run.ref)))
+
+    per_seed: dict[int, SeedResult] = {}
     for i, seed in enumerate(seeds):
         seed_hist = [h[i] for h in history]
         best = int(np.argmax(seed_hist))
-        last = seed_hist[-LAST_EVALS:]
-        entry: dict[str, Any] = {
-            "final": {"step": evals[-1].step, "return": float(final[i].mean())},
-            "best": {"step": evals[best].step, "return": float(seed_hist[best])},
-            "last3": {"evaluations": len(last), "return": float(np.mean(last))},
-        }
-        if run.ref is not None:
-            for key, value in (("final", final[i].mean()), ("best", seed_hist[best])):
-                entry[key]["score"] = float(normalized_score(value, run.ref))
-            entry["last3"]["score"] = float(np.mean(normalized_score(np.asarray(last), run.ref)))
-        if success is not None:
-            entry["final"]["success"] = float(success[i].mean())
-        per_seed[str(seed)] = entry
+        last = np.asarray(seed_hist[-LAST_EVALS:])
+        per_seed[seed] = SeedResult(
+            final=Point(
+                float(final[i].mean()),
+                score(final[i].mean()),
+                step=evals[-1].step,
+                success=None if success is None else float(success[i].mean()),
+            ),
+            best=Point(float(seed_hist[best]), score(seed_hist[best]), step=evals[best].step),
+            last3=Point(float(last.mean()), score(last), evaluations=len(last)),
+        )
     final_means = final.mean(axis=1)
-    summary["return_mean"], summary["return_std"] = (
-        float(final_means.mean()),
-        float(final_means.std()),
-    )
+    summary: dict[str, Any] = {
+        "per_seed": per_seed,
+        "return_mean": float(final_means.mean()),
+        "return_std": float(final_means.std()),
+    }
     if run.ref is not None:
         scores = normalized_score(final_means, run.ref)
-        summary["score_mean"], summary["score_std"] = float(scores.mean()), float(scores.std())
-        last3 = np.asarray([per_seed[str(seed)]["last3"]["score"] for seed in seeds])
-        summary["last3_score_mean"], summary["last3_score_std"] = (
-            float(last3.mean()),
-            float(last3.std()),
+        last3 = np.asarray([per_seed[seed].last3.score for seed in seeds])  # type: ignore[union-attr]
+        summary.update(
+            score_mean=float(scores.mean()),
+            score_std=float(scores.std()),
+            last3_score_mean=float(last3.mean()),
+            last3_score_std=float(last3.std()),
         )
     if success is not None:
         rates = success.mean(axis=1)
-        summary["success_metric"] = run.domain.success
-        summary["success_mean"], summary["success_std"] = float(rates.mean()), float(rates.std())
+        summary.update(
+            success_metric=run.domain.success,
+            success_mean=float(rates.mean()),
+            success_std=float(rates.std()),
+        )
     return summary
 
 
 def evaluate_run(
     out: str | Path, episodes: int | None = None, seed: int | None = None
-) -> dict[str, Any]:
+) -> RunResult:
     """Re-evaluate a stored run (all seeds, or one) with its stored preprocessing."""
     stored = load_run(out)
     run, state, seeds = stored.run, stored.carry.state, stored.run.seeds
@@ -446,13 +453,13 @@ def evaluate_run(
         run.close_envs()
     if evaluated is None:
         raise VacoError("no evaluation environment; pass --env when training")
-    return {
-        "algo": run.run.algo,
-        "dataset": run.dataset.info.name,
-        "env_id": run.env_id,
-        "seeds": seeds,
+    return RunResult(
+        algo=run.run.algo,
+        dataset=run.dataset.info.name,
+        env_id=run.env_id,
+        seeds=seeds,
         **summarize(run, [evaluated.record(-1)], seeds),
-    }
+    )
 
 
 def make_chunk(

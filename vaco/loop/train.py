@@ -46,6 +46,7 @@ from vaco.loop.run import (
 )
 from vaco.loop.tuning import tune
 from vaco.provenance import simulator_versions, stamp
+from vaco.results import RunResult
 
 
 def first_bad(metrics: dict[str, np.ndarray]) -> tuple[int, str] | None:
@@ -283,7 +284,7 @@ def train(
     out: str | os.PathLike[str],
     resume: bool = False,
     progress_bar: bool = True,
-) -> dict[str, Any]:
+) -> RunResult:
     """Train ``config`` into directory ``out`` and return the result (also in result.json).
 
     With ``resume`` the stored run continues from its last checkpoint; ``config`` may then be
@@ -301,30 +302,32 @@ def train(
     return finish(run, state, progress, run_dir, time.perf_counter() - start_wall)
 
 
-def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -> dict[str, Any]:
+def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -> RunResult:
     """Write result.json, the NumPy policies and the learning-curve plots."""
     per_seed_rate = progress.global_step / max(progress.train_time, 1e-9)
-    result: dict[str, Any] = {
-        "algo": run.run.algo,
-        "dataset": run.dataset.info.name,
-        "env_id": run.env_id,
-        "domain": run.domain.name,
-        "seeds": run.seeds,
-        "steps_per_phase": {p.name: p.steps for p in run.phases()},
-        "eval_episodes": run.eval_episodes,
-        "final_eval_episodes": run.final_eval_episodes,
-        "reference_scores": run.ref,
-        **({"tuning": run.tuning} if run.tuning else {}),
+    made = stamp()
+    result = RunResult(
+        algo=run.run.algo,
+        dataset=run.dataset.info.name,
+        env_id=run.env_id,
+        seeds=run.seeds,
+        domain=run.domain.name,
+        steps_per_phase={p.name: p.steps for p in run.phases()},
+        eval_episodes=run.eval_episodes,
+        final_eval_episodes=run.final_eval_episodes,
+        reference_scores=None if run.ref is None else list(run.ref),
+        tuning=run.tuning or None,
         **summarize(run, progress.evals),
-        "wall_time_s": wall,
-        "train_time_s": progress.train_time,
-        "compile_time_s": progress.compile_time,
-        "updates": progress.global_step,
-        "updates_per_s_per_seed": per_seed_rate,
-        "updates_per_s_total": per_seed_rate * len(run.seeds),
-        "evaluated_with": simulator_versions(),
-        **stamp(),
-    }
+        wall_time_s=wall,
+        train_time_s=progress.train_time,
+        compile_time_s=progress.compile_time,
+        updates=progress.global_step,
+        updates_per_s_per_seed=per_seed_rate,
+        updates_per_s_total=per_seed_rate * len(run.seeds),
+        evaluated_with=simulator_versions(),
+        commit=made["commit"],
+        machine=made["machine"],
+    )
     prep = run.prep
     # the NumPy policy file holds an MLP on state vectors; a pixel policy stays in the checkpoint
     for i, seed in enumerate([] if run.pixels else run.seeds):
@@ -338,6 +341,6 @@ def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -
             np.asarray(prep.action_high),
             getattr(run.algo, "log_std_bounds", None),
         )
-    write_json(out.result, result)
+    write_json(out.result, result.to_dict())
     plot_run(out.root)
     return result
