@@ -21,6 +21,7 @@ from vaco.algos import ALGORITHMS
 from vaco.checkpoint import PROGRESS_KEY, read_progress
 from vaco.cli import main
 from vaco.errors import VacoError
+from vaco.results import RunResult
 
 TINY_SET = [arg for k, v in TINY.items() for arg in (f"--{k.replace('_', '-')}", str(v))]
 
@@ -457,3 +458,19 @@ def test_help_and_bad_flags_do_not_load_jax() -> None:
         )
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert done.returncode == 0, done.stderr[-500:]
+
+
+def test_compare_trains_each_algorithm_once_and_prints_the_table(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["compare", "--algos", "bc", "--steps", "20", "--chunk", "20", "--seeds", "0"]
+    args += ["--eval-episodes", "2", "--parallel", "vmap", "--out", str(tmp_path), "--quiet"]
+    assert main(args) == 0
+    first = capsys.readouterr().out
+    assert "training bc (1 seeds)" in first and "2 evaluation episodes per seed" in first
+    stored = RunResult.read(tmp_path / "bc" / "result.json")
+    assert stored.updates == 20 and stored.seeds == [0]
+    assert main(args) == 0  # finished: read back, not trained again
+    again = capsys.readouterr().out
+    assert "training bc" not in again
+    assert again.splitlines()[-2] == first.splitlines()[-2]  # the same table row

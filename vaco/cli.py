@@ -21,7 +21,7 @@ from typing import Annotated, Any, Union
 
 import tyro
 
-from vaco.config import RunConfig, Seeds
+from vaco.config import RunConfig
 from vaco.errors import VacoError
 from vaco.io import mean_std, read_config
 from vaco.results import RunResult
@@ -191,14 +191,10 @@ class Compare:
 
     algos: str = "bc,iql,vaco"
     """Comma-separated algorithms."""
-    dataset: str = "projectile"
-    """Dataset: an hdf5 path, a Minari id or a built-in name."""
-    seeds: Seeds = (0, 1, 2)
-    """Seeds of every algorithm."""
-    steps: int = 5000
-    """Updates per phase."""
-    eval_episodes: int = 100
-    """Evaluation episodes per seed."""
+    run: Annotated[RunConfig, tyro.conf.arg(name="")] = field(
+        default_factory=lambda: RunConfig(eval_episodes=100, tensorboard=False)
+    )
+    """The settings every algorithm runs with (as `vaco train`'s)."""
     out: str = "runs/compare"
     """Directory for the runs, one per algorithm."""
     quiet: Flag = False
@@ -207,20 +203,14 @@ class Compare:
     def main(self) -> int:
         from vaco.sweep import compare
 
-        base = RunConfig(
-            dataset=self.dataset,
-            seeds=self.seeds,
-            steps=self.steps,
-            eval_episodes=self.eval_episodes,
-            tensorboard=False,
-        )
+        base = self.run
         algos = [a for a in self.algos.split(",") if a]
         rows = compare(algos, base, self.out, not self.quiet, lambda m: print(m, flush=True))
         print()
         print(
-            f"dataset {self.dataset}, seeds {','.join(map(str, self.seeds))}, {self.steps} updates "
-            f"per phase, {self.eval_episodes} evaluation episodes per seed; score = mean ± std "
-            "over seeds"
+            f"dataset {base.dataset}, seeds {','.join(map(str, base.seeds))}, {base.steps} "
+            f"updates per phase, {base.eval_episodes} evaluation episodes per seed; score = "
+            "mean ± std over seeds"
         )
         print(f"{'algorithm':<16} {'normalised score':>18} {'return':>18} {'updates/s/seed':>15}")
         for r in rows:

@@ -102,6 +102,10 @@ class Group:
     """Each seed's mean score over its last three evaluations (runs that record it)."""
     successes: list[float] = field(default_factory=list)
     """Each seed's final success rate, where the domain has one."""
+    options: dict[str, Any] = field(default_factory=dict)
+    """The algorithm fields the runs set away from their defaults (the sweep's options)."""
+    path: dict[str, Any] = field(default_factory=dict)
+    """VACO's `PATH_FIELDS` as the runs ran them: the paper's path or a named departure."""
     runs: list[Path] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
     source: str | None = None
@@ -133,6 +137,9 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         group = groups.setdefault((name, label), Group(name, label, result.algo))
         group.source = dataset_json["dataset"].get("source")
         run_cfg = stored["run"]
+        group.options = dict(run_cfg.get("options") or {})
+        algorithm = stored.get("algorithm") or {}
+        group.path = {k: algorithm[k] for k in PATH_FIELDS if k in algorithm}
         group.budget = {
             "steps_per_phase": result.steps_per_phase,
             "eval_every": run_cfg.get("eval_every"),
@@ -562,6 +569,25 @@ def wall_times(groups: dict[tuple[str, str], Group]) -> list[str]:
     return lines
 
 
+PATH_FIELDS = ("outer_states", "meta_signal", "schedule")
+"""VACO's fields that pick the paper's path or a departure from it (vaco-design.md); the
+report says which each column ran."""
+
+
+def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """One line per column: its algorithm, the options it set, and VACO's path."""
+    lines = []
+    for label in sorted({g.label for g in groups.values()}, key=_label_order):
+        g = next(g for g in groups.values() if g.label == label)
+        parts = [f"`{g.algo}`"]
+        if g.options:
+            parts.append("options " + ", ".join(f"{k}={v}" for k, v in sorted(g.options.items())))
+        if g.path:
+            parts.append(", ".join(f"{k}={v}" for k, v in g.path.items()))
+        lines.append(f"- {label}: " + "; ".join(parts))
+    return lines
+
+
 def write_report(root: str | Path, out: str | Path | None = None, studies: bool = True) -> Path:
     """Write report.md, scores.csv and the figures for the runs under ``root`` into ``out``
     (default ROOT/report); returns the markdown's path."""
@@ -593,6 +619,10 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
         *simulator_lines(groups),
         f"- Seeds per cell: {', '.join(map(str, seeds))}",
         "- Budget: " + "; ".join(budgets),
+        "",
+        "Columns (VACO's paper path is outer_states=data, meta_signal=paper, schedule=two-phase):",
+        "",
+        *column_lines(groups),
         "",
         "## Normalised scores (Tables 1, 2, 4, 5)",
         "",
