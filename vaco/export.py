@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from vaco.errors import VacoError
 from vaco.io import atomic_write
 
 
@@ -67,8 +68,6 @@ class NumpyPolicy:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> NumpyPolicy:
-        from vaco.errors import VacoError
-
         if not Path(path).is_file():
             raise VacoError(f"{path}: no such policy file; give a policy_seedN.npz from a vaco run")
         try:
@@ -99,8 +98,6 @@ class NumpyPolicy:
 
     def sample(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """A stochastic action of a Gaussian policy, with noise from ``rng``."""
-        from vaco.errors import VacoError
-
         if not self.gaussian or self.log_std_bounds is None:
             raise VacoError("this policy file is deterministic; sampling needs a SAC snapshot")
         out = self._head(obs)

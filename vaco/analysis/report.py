@@ -38,7 +38,7 @@ from vaco.data.vd4rl import is_dmc_task
 from vaco.errors import VacoError
 from vaco.io import atomic_write, mean_std, write_text
 from vaco.loop.logs import read_metrics
-from vaco.provenance import stamp
+from vaco.provenance import stamp, stamp_figure
 from vaco.results import RunResult
 
 PAPER_SCORES = Path(__file__).resolve().parents[1] / "paper_scores.yaml"
@@ -430,8 +430,6 @@ def _figure() -> Any:
 
 
 def _save(fig: Any, path: Path, extra: dict[str, Any]) -> None:
-    from vaco.provenance import stamp_figure
-
     plt = _figure()
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     stamp_figure(fig, **extra)

@@ -22,6 +22,7 @@ from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
 from vaco.io import atomic_write
 from vaco.loop.diagnostics import weight_shares
+from vaco.loop.run import load_run
 from vaco.provenance import stamp_figure
 
 
@@ -76,8 +77,6 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
 
 def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tuple[Any, Any, int]:
     """(run, state, seed) of one seed of a stored VACO run (its first unless ``seed``)."""
-    from vaco.loop.run import load_run
-
     stored = load_run(Path(out))
     run = stored.run
     if not isinstance(run.algo, VACO):

@@ -40,6 +40,7 @@ from vaco.data.pixels import DMC_RETURN_SCALE, EpisodeRows, PixelDataset, from_e
 from vaco.envs import PIXEL_ENV_ID
 from vaco.envs.dmc import PROTOCOL
 from vaco.errors import VacoError
+from vaco.io import atomic_write
 
 NPZ_KEYS = ("image", "action", "reward", "discount", "is_first", "is_last")
 HDF5_KEYS = ("observation", "action", "reward", "discount", "step_type")
@@ -316,8 +317,6 @@ def write_vd4rl_hdf5(
     ``observation`` channels first, ``step_type`` 0/1/2, every array gzip-compressed, as
     V-D4RL's npz_to_hdf5 script writes them; ``recorded`` (task, tier, evaluation spec) goes
     in the `VACO_ATTR` root attribute. Written whole or not at all."""
-    from vaco.io import atomic_write
-
     arrays = {
         "action": np.concatenate([ep.actions for ep in episodes]).astype(np.float32),
         "discount": np.concatenate([ep.discounts for ep in episodes]).astype(np.float32),

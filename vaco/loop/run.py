@@ -26,6 +26,7 @@ import yaml
 from vaco.algos import ALGORITHMS, field_names, make_config
 from vaco.algos.base import Algorithm, Phase
 from vaco.algos.configs import CommonConfig
+from vaco.algos.pixels import PixelAlgorithm
 from vaco.checkpoint import load_checkpoint
 from vaco.config import RunConfig
 from vaco.data import (
@@ -241,8 +242,6 @@ class Run:
         behind DrQ's encoder (`vaco.algos.pixels`)."""
         cls = ALGORITHMS[self.run.algo].cls
         if isinstance(self.dataset, PixelDataset):  # (not self.pixels: mypy narrows on this)
-            from vaco.algos.pixels import PixelAlgorithm
-
             return PixelAlgorithm(cls, config, self.dataset.obs_shape, self.dataset.act_dim)
         return cls(config, self.dataset.obs_dim, self.dataset.act_dim)
 

@@ -22,6 +22,7 @@ import time
 import jax
 import numpy as np
 
+from vaco.algos import make_config
 from vaco.data.sampling import device_data
 from vaco.loop.run import Run, make_chunk, resolve_parallel
 
@@ -40,8 +41,6 @@ def time_hypergradients(
     """Updates/s per seed of the policy phase's update with each form, ``reps`` interleaved
     timed calls each, with the run's data, batch size and seeds per program (one in
     processes mode, where each process runs its own seeds)."""
-    from vaco.algos import make_config
-
     data = device_data(run.prep.apply(run.dataset))
     carry = run.initial_carry()
     if resolve_parallel(run.run) == "processes":
