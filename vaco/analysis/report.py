@@ -580,8 +580,9 @@ def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
         parts = [f"`{g.algo}`"]
         if g.options:
             parts.append("options " + ", ".join(f"{k}={v}" for k, v in sorted(g.options.items())))
-        if g.path:
-            parts.append(", ".join(f"{k}={v}" for k, v in g.path.items()))
+        path = {k: v for k, v in g.path.items() if k not in g.options}
+        if path:
+            parts.append(", ".join(f"{k}={v}" for k, v in path.items()))
         lines.append(f"- {label}: " + "; ".join(parts))
     return lines
 
