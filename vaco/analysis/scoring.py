@@ -22,6 +22,7 @@ from vaco.data import device_arrays, load_dataset
 from vaco.data.checks import row_tiers
 from vaco.errors import VacoError
 from vaco.io import atomic_write, write_text
+from vaco.loop.diagnostics import weight_shares
 
 TIER_ORDER = ("random", "medium-replay", "medium", "expert")
 """Known tiers from worst to best (others sort by their mean return)."""
@@ -43,14 +44,8 @@ def auroc(scores: np.ndarray, positive: np.ndarray) -> float:
 def tier_shares(weight: np.ndarray, row_tier: np.ndarray) -> dict[str, dict[str, float]]:
     """Each tier's share of the total weight beside its share of the rows (equal shares:
     no preference)."""
-    total = weight.sum()
-    return {
-        str(t): {
-            "weight": float(weight[row_tier == t].sum() / total),
-            "rows": float(np.mean(row_tier == t)),
-        }
-        for t in sorted(set(row_tier.tolist()))
-    }
+    rows = weight_shares(np.ones(len(row_tier)), row_tier)
+    return {t: {"weight": w, "rows": rows[t]} for t, w in weight_shares(weight, row_tier).items()}
 
 
 def weight_by_step(
@@ -59,7 +54,7 @@ def weight_by_step(
     """Mean weight of the rows ``STEP_BINS[k] <= step < STEP_BINS[k + 1]`` steps into their
     episode, per tier: it shows whether weights rank the tiers or the phase of an episode
     (where one tier's episodes end early, its rows sit in the early bins)."""
-    tiers = np.zeros(len(weight), "<U1") if row_tier is None else row_tier
+    tiers = np.full(len(weight), "all") if row_tier is None else row_tier
     rows = []
     edges = (*STEP_BINS, np.inf)
     for lo, hi in zip(edges, edges[1:], strict=False):
@@ -67,8 +62,7 @@ def weight_by_step(
         entry: dict[str, Any] = {"from": int(lo), "to": None if hi == np.inf else int(hi)}
         for t in sorted(set(tiers.tolist())):
             mask = in_bin & (tiers == t)
-            key = t or "all"
-            entry[key] = {
+            entry[t] = {
                 "rows": int(mask.sum()),
                 "mean_weight": float(weight[mask].mean()) if mask.any() else None,
             }
