@@ -3,11 +3,12 @@
 # bi-level steps; IQL: 200k value, then 200k policy steps), 2 seeds, on the same rebuilt tier
 # and with the same evaluation as configs/table1-rebuilt.yaml (10 episodes every 20k updates,
 # 50 at the end). `python -m benchmarks.grid configs/table1-long.yaml --commit` skips committed
-# cells, so a grid cut short continues from a fresh clone.
+# cells, so a grid cut short continues from a fresh clone. VACO runs as the grid chose it,
+# vaco-wstates (outer_states=weighted; configs/table1-rebuilt.yaml, vaco-design.md).
 name: table1-long
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
-algos: [bc, iql, vaco]
+algos: [bc, iql, {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}]
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long
