@@ -1,6 +1,6 @@
 # Issue 19 point 4's longer check: does the order on hopper-medium-expert hold as the budget
 # grows? BC, IQL and VACO at 200k updates per phase (VACO: 200k value steps, then 200k
-# bi-level steps; IQL: 200k value, then 200k policy steps), 2 seeds, on the same rebuilt tier
+# bi-level steps; BC and IQL: 200k updates), 2 seeds, on the same rebuilt tier
 # and with the same evaluation as configs/table1-rebuilt.yaml (10 episodes every 20k updates,
 # 50 at the end). `python -m benchmarks.grid configs/table1-long.yaml --commit` skips committed
 # cells, so a grid cut short continues from a fresh clone. VACO runs as the grid chose it,
