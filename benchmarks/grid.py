@@ -1,6 +1,7 @@
 """A sweep that outlives the machine it runs on: each finished cell is committed as it lands.
 
-    python -m benchmarks.grid configs/table1-rebuilt.yaml [--labels bc,iql] [--workers 1] [--commit]
+    python -m benchmarks.grid configs/table1-rebuilt.yaml [--labels bc,iql] [--cells 'Hopper-*/*/seed[34]']
+        [--workers 1] [--commit]
 
 The grid's output directory (the config's ``out``, under benchmarks/results/) is tracked by
 git. Before training, every dataset the config names that is missing and is one of the zoo's
@@ -17,10 +18,12 @@ alone. ``vaco report OUT`` renders whatever has finished.
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import re
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from vaco.errors import VacoError
@@ -81,19 +84,43 @@ def commit_cell(cell: Cell, directory: Path, tries: int = 5) -> None:
     print(f"warning: could not commit {cell.key}; commit {directory} by hand", file=sys.stderr)
 
 
+def selection(sweep: SweepConfig, labels: str, patterns: str) -> Callable[[Cell], bool] | None:
+    """The cells ``--labels a,b`` and ``--cells GLOB,GLOB`` (over keys DATASET/LABEL/seedN)
+    keep, or None for the whole grid; a label or a pattern that keeps no cell is an error."""
+    wanted = set(labels.split(",")) if labels else None
+    unknown = (wanted or set()) - {a.label for a in sweep.algos}
+    if unknown:
+        raise VacoError(f"--labels: {sorted(unknown)} are not in the grid {sweep.name}")
+    globs = [g for g in patterns.split(",") if g]
+    keys = [c.key for c in sweep.cells()]
+    for glob in globs:
+        if not fnmatch.filter(keys, glob):
+            raise VacoError(
+                f"--cells: {glob!r} matches no cell of {sweep.name}; keys read like {keys[0]}"
+            )
+    if wanted is None and not globs:
+        return None
+
+    def keep(cell: Cell) -> bool:
+        by_label = wanted is None or cell.label in wanted
+        return by_label and (not globs or any(fnmatch.fnmatch(cell.key, g) for g in globs))
+
+    return keep
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("config", help="a sweep config (configs/*.yaml) with an `out` folder")
     parser.add_argument("--labels", default="", help="only these algorithm labels (a,b,c)")
+    parser.add_argument(
+        "--cells", default="", help="only the cells whose key (DATASET/LABEL/seedN) fits a,b"
+    )
     parser.add_argument("--workers", type=int, default=None, help="cells side by side")
     parser.add_argument("--commit", action="store_true", help="commit each cell as it lands")
     args = parser.parse_args(argv)
     try:
         sweep = SweepConfig.load(args.config)
-        wanted = set(args.labels.split(",")) if args.labels else None
-        unknown = (wanted or set()) - {a.label for a in sweep.algos}
-        if unknown:
-            raise VacoError(f"--labels: {sorted(unknown)} are not in {args.config}")
+        select = selection(sweep, args.labels, args.cells)
         if not sweep.out:
             raise VacoError(f"{args.config}: give the grid an `out` folder to commit into")
         record_missing(sweep)
@@ -102,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
             workers=args.workers,
             progress_bar=False,
             on_done=commit_cell if args.commit else None,
-            labels=wanted,
+            select=select,
         )
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)

@@ -1,7 +1,9 @@
 # Issue 19's protocol: Table 1's medium-expert and medium-replay rows on the zoo's Hopper and
 # Walker2d tiers rebuilt at D4RL's sizes (1M medium + 1M expert transitions; medium-replay is
 # SAC's buffer up to the medium snapshot), 50k updates per phase (VACO: 50k value steps, then
-# 50k bi-level steps), 10 evaluation episodes every 10k updates and 50 at the end, 3 seeds.
+# 50k bi-level steps), 10 evaluation episodes every 10k updates and 50 at the end, 5 seeds
+# (seeds 0-2 ran first for every cell; 3 seeds did not decide VACO against BC on Hopper, so
+# `--cells 'Hopper-*/bc/seed[34],Hopper-*/vaco-wstates/seed[34]'` runs those first).
 # Tables report the final score and each seed's mean of its last three evaluations.
 # `python -m benchmarks.grid configs/table1-rebuilt.yaml --commit` records the missing
 # datasets (as `vaco data record hopper-medium-expert-v5 --no-minari` does), skips the cells
@@ -17,6 +19,6 @@ datasets:
   - datasets/Walker2d-v5-medium-expert.hdf5
   - datasets/Walker2d-v5-medium-replay.hdf5
 algos: [bc, td3bc, iql, vaco, {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}]
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-rebuilt

@@ -128,3 +128,29 @@ def test_grid_commits_a_finished_cell_and_nothing_else(
     assert committed == {f"grid/{cell.key}/{n}" for n in COMMITTED} | {"grid/sweep.yaml"}
     assert cell.key in git("log", "-1", "--format=%s")
     assert git("diff", "--cached", "--name-only").split() == ["other.txt"]
+
+
+def test_grid_selects_cells_by_label_and_key_pattern() -> None:
+    from benchmarks.grid import selection
+    from vaco.errors import VacoError
+    from vaco.sweep import SweepConfig
+
+    sweep = SweepConfig.from_dict(
+        {
+            "name": "g",
+            "datasets": ["d/Hopper-v5-medium-expert.hdf5", "d/Walker2d-v5-medium-expert.hdf5"],
+            "algos": ["bc", "iql"],
+            "seeds": [0, 1, 2],
+        }
+    )
+    assert selection(sweep, "", "") is None
+    keep = selection(sweep, "bc", "Hopper-*/*/seed[12]")
+    assert keep is not None
+    assert [c.key for c in sweep.cells() if keep(c)] == [
+        "Hopper-v5-medium-expert/bc/seed1",
+        "Hopper-v5-medium-expert/bc/seed2",
+    ]
+    with pytest.raises(VacoError, match="matches no cell"):
+        selection(sweep, "", "Ant-*")
+    with pytest.raises(VacoError, match="not in the grid"):
+        selection(sweep, "cql", "")

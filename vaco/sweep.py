@@ -257,16 +257,16 @@ def run_sweep(
     log: Callable[[str], None] = print,
     gpus_per_cell: float = 0.0,
     on_done: Callable[[Cell, Path], None] | None = None,
-    labels: set[str] | None = None,
+    select: Callable[[Cell], bool] | None = None,
 ) -> dict[str, Any]:
     """Run every unfinished cell of ``sweep`` into ``out`` (default: the config's ``out``,
     else runs/sweeps/NAME), locally or on Ray; ``on_done(cell, directory)`` is called as each
-    cell finishes; with ``labels``, only those algorithm labels' cells run (the stored
-    sweep.yaml is still the whole grid). Returns ``{"done": [cell keys], "failed": {cell
+    cell finishes; with ``select``, only the cells it keeps run (the stored sweep.yaml is
+    still the whole grid). Returns ``{"done": [cell keys], "failed": {cell
     key: message}}``."""
     root = Path(out or sweep.out or f"runs/sweeps/{sweep.name}")
     write_text(root / SWEEP_FILE, yaml.safe_dump(sweep.to_dict(), sort_keys=False))
-    cells = [c for c in sweep.cells() if labels is None or c.label in labels]
+    cells = [c for c in sweep.cells() if select is None or select(c)]
     todo = [c for c in cells if not RunDir(cell_dir(root, c)).result.exists()]
     dirs = {c.key: prepare_cell(root, c, sweep) for c in todo}
     log(
