@@ -29,6 +29,8 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
 run:
   steps: 50000
   chunk: 1000
