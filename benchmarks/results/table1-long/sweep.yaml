@@ -9,9 +9,10 @@ algos:
 - label: iql
   algo: iql
   options: {}
-- label: vaco
+- label: vaco-wstates
   algo: vaco
-  options: {}
+  options:
+    outer_states: weighted
 seeds:
 - 0
 - 1
