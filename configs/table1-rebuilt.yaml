@@ -18,7 +18,13 @@ datasets:
   - datasets/Hopper-v5-medium-replay.hdf5
   - datasets/Walker2d-v5-medium-expert.hdf5
   - datasets/Walker2d-v5-medium-replay.hdf5
-algos: [bc, td3bc, iql, vaco, {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}]
+# The vaco column is the paper's path (outer_states=data), vaco's default when the grid began.
+algos:
+  - bc
+  - td3bc
+  - iql
+  - {label: vaco, algo: vaco, options: {outer_states: data}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-rebuilt

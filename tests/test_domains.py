@@ -13,7 +13,7 @@ import minari
 import numpy as np
 import pytest
 import yaml
-from conftest import TINY
+from conftest import TINY, write_d4rl_file
 
 from vaco.data import Preprocessing, load_dataset, read_hdf5
 from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of
@@ -126,6 +126,24 @@ def test_per_domain_conventions_resolve_into_the_run(ports: dict[str, str]) -> N
         assert iql.config.policy_dropout == 0.1  # type: ignore[attr-defined]
     assert "policy_dropout" not in kitchen.domain_options
     assert ant.config.policy_dropout == 0.0  # type: ignore[attr-defined]
+
+
+def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
+    ports: dict[str, str], tmp_path: Path
+) -> None:
+    hopper = tmp_path / "hopper_medium-v2.hdf5"
+    write_d4rl_file(hopper, [6, 5], timeout_eps={1}, obs_dim=11, act_dim=3)
+
+    def outer_states(algo: str, dataset: str, **options: str) -> str:
+        run = Run(RunConfig(algo=algo, dataset=dataset, options={**TINY, **options}))
+        return run.config.outer_states  # type: ignore[attr-defined, no-any-return]
+
+    assert outer_states("vaco", str(hopper)) == "weighted"  # the locomotion domain's default
+    assert outer_states("vaco-alg2", str(hopper)) == "weighted"
+    assert outer_states("vaco-paper", str(hopper)) == "data"  # a variant's preset wins
+    assert outer_states("vaco", str(hopper), outer_states="data") == "data"  # the run's own too
+    assert outer_states("vaco", ports["kitchen"]) == "data"
+    assert outer_states("vaco", "projectile") == "data"
 
 
 @pytest.mark.parametrize("domain", list(PORTS))

@@ -139,10 +139,14 @@ def test_a_sweep_restricted_to_some_cells_keeps_the_whole_grid(tmp_path: Path) -
     """benchmarks/grid.py --labels/--cells: only those cells run, sweep.yaml stays the whole
     grid, and the next run skips what is done."""
     sweep = SweepConfig.from_dict({**GRID, "run": {**GRID["run"], "steps": 50, "eval_every": 0}})
-    report = run_sweep(sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.label == "bc")
+    report = run_sweep(
+        sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.label == "bc"
+    )
     assert report["done"] == ["projectile/bc/seed0"] and not report["failed"]
     assert not (tmp_path / "projectile" / "vaco-r5" / "seed0" / "result.json").exists()
     stored = yaml.safe_load((tmp_path / "sweep.yaml").read_text())
     assert [a["label"] for a in stored["algos"]] == ["bc", "vaco-r5"]
-    again = run_sweep(sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.label == "bc")
+    again = run_sweep(
+        sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.label == "bc"
+    )
     assert again["done"] == []

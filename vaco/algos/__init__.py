@@ -74,6 +74,12 @@ ALGORITHMS: dict[str, Spec] = {
     "vaco": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {}, "VACO, Algorithm 1 (value phase, then bi-level)"
     ),
+    "vaco-paper": Spec(
+        "vaco.algos.vaco:VACO",
+        VACOConfig,
+        {"outer_states": "data"},
+        "VACO with Eq. 6 as the paper writes it (outer objective over the data's states)",
+    ),
     "vaco-alg2": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {"schedule": "joint"}, "VACO, Algorithm 2 (joint)"
     ),

@@ -210,7 +210,8 @@ class VACOConfig(ValueConfig):
         "Q(s, pi_phi'(s))), standing in for the imitator's own state distribution (a policy "
         "that clones the weighted data visits the weighted data's states), so dJ/dw_i also "
         "holds the value of the sample's state under the policy. Action-only signals are near "
-        "zero where medium and expert states do not overlap (signal_study.py, vaco-design.md)",
+        "zero where medium and expert states do not overlap (signal_study.py, vaco-design.md). "
+        "Locomotion datasets default to weighted (vaco/data/domains.py); vaco-paper keeps data",
         "data",
     )
     meta_use_advantage: bool = doc(

@@ -36,8 +36,15 @@ scores are D4RL's table, not the Minari metadata's. Adroit evaluates as recorded
 
 **Algorithm settings** (`algo_defaults`): IQL's per-domain choices (Kostrikov et al., 2021,
 Appendix B): expectile 0.9 and inverse temperature 10 for AntMaze; inverse temperature 0.5
-and policy dropout 0.1 for Kitchen and Adroit. They apply to every algorithm whose config
-has the field (dropout: IQL's only), unless the run sets it.
+and policy dropout 0.1 for Kitchen and Adroit. For locomotion, VACO's outer objective
+averages over the weighted states (``outer_states="weighted"``): on the rebuilt Hopper and
+Walker2d tiers it is the one configuration whose weights rank the data (80-90% of the weight
+on medium-expert's expert half, Pearson(episode weight, return) 0.69-0.94), where the
+paper's path put under half there and ranked episodes against their returns; on the
+projectile toy, whose tiers share their states, the paper's path ranks and the weighted one
+does not (benchmarks/results/vaco-design.md). They apply to every algorithm whose config has
+the field (dropout: IQL's only), unless the run sets it or a named variant's preset does
+(``vaco-paper`` keeps the paper's path everywhere).
 
 **Protocol**: 100 evaluation episodes for AntMaze (the paper's Table 2, 5 seeds); 10 for
 Adroit and Kitchen (Tables 4 and 5, 3 seeds); 10 elsewhere.
@@ -83,7 +90,7 @@ class Domain:
 
 DOMAINS: dict[str, Domain] = {
     "generic": Domain("generic"),
-    "locomotion": Domain("locomotion"),
+    "locomotion": Domain("locomotion", algo_defaults={"outer_states": "weighted"}),
     "antmaze": Domain(
         "antmaze",
         obs_keys=("achieved_goal", "observation"),

@@ -191,9 +191,12 @@ class Run:
             check_env_compat(self.dataset, obs_dim, act_dim, self.eval_env.id)
             bounds = (low, high)
         fields = field_names(config.algo) if config.algo in ALGORITHMS else set()
+        preset = ALGORITHMS[config.algo].preset if config.algo in ALGORITHMS else {}
         defaults = self.domain.algo_defaults if domain_options is None else domain_options
-        self.domain_options = {
-            k: v for k, v in defaults.items() if k in fields and k not in config.options
+        self.domain_options = {  # the run's own options and a named variant's preset win
+            k: v
+            for k, v in defaults.items()
+            if k in fields and k not in config.options and k not in preset
         }
         self.config: CommonConfig = make_config(
             config.algo, {**self.domain_options, **config.options}
