@@ -20,7 +20,8 @@ algos:
   options: {}
 - label: vaco
   algo: vaco
-  options: {}
+  options:
+    outer_states: data
 - label: vaco-wstates
   algo: vaco
   options:
