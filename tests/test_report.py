@@ -12,7 +12,7 @@ import pytest
 import yaml
 from conftest import write_d4rl_file
 
-from vaco.analysis.report import paper_scores, task_name
+from vaco.analysis.report import PAPER_TABLES, paper_scores, paper_table, task_name
 from vaco.analysis.scoring import auroc
 from vaco.cli import main
 from vaco.errors import VacoError
@@ -45,6 +45,14 @@ def test_task_names_match_the_paper_tables() -> None:
     assert task_name("D4RL_door_human-v2") == "door-human"
     assert task_name("D4RL_antmaze_umaze-diverse-v1") == "antmaze-umaze-diverse"
     assert task_name("projectile") is None
+    assert task_name("v-d4rl/main/walker_walk/medium_expert/84px") == "walker-walk-medium-expert"
+    # a sweep's cell name for that folder
+    assert task_name("datasets_vd4rl_walker_walk_medium_expert_84px") == "walker-walk-medium-expert"
+    assert task_name("datasets_vd4rl_cheetah_run_medium_replay_64px") == "cheetah-run-medium-replay"
+    # Table 6 has walker-walk's medium and expert tiers; medium-expert is not in it
+    assert paper_table("datasets_vd4rl_walker_walk_medium_84px") == 6
+    assert PAPER_TABLES[6].startswith("Table 6")
+    assert paper_table("datasets_vd4rl_walker_walk_medium_expert_84px") is None
     cited = paper_scores()
     assert cited[("hopper-medium-replay", "VACO")]["score"] == 102.3
     assert cited[("hopper-medium-replay", "VACO")]["std"] == 7.1

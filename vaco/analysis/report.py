@@ -34,7 +34,7 @@ import numpy as np
 import yaml
 
 from vaco.data.scores import env_family
-from vaco.data.vd4rl import is_dmc_task
+from vaco.data.vd4rl import DMC_DOMAINS, is_dmc_task
 from vaco.errors import VacoError
 from vaco.io import atomic_write, mean_std, write_text
 from vaco.loop.logs import read_metrics
@@ -47,6 +47,12 @@ PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco":
 PIXEL_PAPER_ROWS = {**PAPER_ROWS, "td3bc": "DrQ+BC"}
 """The same on V-D4RL (Table 6), where TD3+BC on pixels is DrQ+BC."""
 _VD4RL = re.compile(r"(?:^|/)(?P<task>[a-z]+_[a-z_]+)/(?P<tier>[a-z_]+)(?:/\d+px)?/?$")
+_VD4RL_FLAT = re.compile(
+    r"(?:^|_)(?P<task>(?:"
+    + "|".join(sorted(DMC_DOMAINS, key=len, reverse=True))
+    + r")_[a-z]+)_(?P<tier>medium_replay|medium_expert|random|medium|expert|mixed)_\d+px$"
+)
+"""A V-D4RL folder as a sweep names its cells (``datasets_vd4rl_walker_walk_medium_84px``)."""
 TIERS = (
     "medium-replay",
     "medium-expert",
@@ -74,8 +80,9 @@ MIXED_TIERS = ("medium-replay", "medium-expert", "full-replay", "mixed", "cloned
 def task_name(dataset: str) -> str | None:
     """D4RL's task name (``hopper-medium-replay``) of a dataset name such as
     ``Hopper-v5-medium-replay``, ``hopper_medium_replay-v2`` or ``D4RL/door/human-v2``; a
-    V-D4RL folder ``.../walker_walk/medium/84px`` gives ``walker-walk-medium``."""
-    vd4rl = _VD4RL.search(dataset)
+    V-D4RL folder ``.../walker_walk/medium/84px`` (or a sweep's cell name for it,
+    ``datasets_vd4rl_walker_walk_medium_84px``) gives ``walker-walk-medium``."""
+    vd4rl = _VD4RL.search(dataset) or _VD4RL_FLAT.search(dataset)
     if vd4rl and is_dmc_task(vd4rl["task"]):
         return f"{vd4rl['task']}-{vd4rl['tier']}".replace("_", "-")
     family = env_family(dataset)
@@ -212,6 +219,7 @@ PAPER_TABLES = {
     2: "Table 2: AntMaze",
     4: "Table 4: Adroit",
     5: "Table 5: Kitchen",
+    6: "Table 6: V-D4RL, from pixels",
 }
 
 
