@@ -14,7 +14,7 @@ import pytest
 from vaco.errors import VacoError
 from vaco.evaluate import EvalRecord
 from vaco.io import atomic_write, write_json
-from vaco.loop.parallel import UNPINNED, assign
+from vaco.loop.parallel import UNPINNED, assign, slot_cores
 from vaco.loop.run import Progress, RunConfig
 from vaco.seeding import Stream, generator, reset_seed
 
@@ -49,11 +49,16 @@ def test_algorithm_literals_are_checked_when_built() -> None:
 
 
 def test_seeds_spread_so_no_core_idles() -> None:
-    # as many pinned groups as cores when the seeds divide evenly (or are fewer)
+    # as many pinned groups as cores when the seeds divide evenly
     assert assign([0, 1, 2, 3], [0, 1]) == [([0, 2], 0), ([1, 3], 1)]
-    assert assign([5], [0, 1]) == [([5], 0)]
-    # otherwise one process per seed, left to the scheduler: 3 seeds on 2 cores is not 2 + 1
+    # otherwise one process per seed, left to the scheduler: 3 seeds on 2 cores is not 2 + 1,
+    # and one seed is not pinned to core 0, where a second run beside it would be too
     assert assign([0, 1, 2], [0, 1]) == [([0], UNPINNED), ([1], UNPINNED), ([2], UNPINNED)]
+    assert assign([5], [0, 1]) == [([5], UNPINNED)]
+    # a sweep's workers: pinned one to each core only when they fill the machine
+    assert slot_cores(2, [0, 1]) == [0, 1]
+    assert slot_cores(1, [0, 1]) == [UNPINNED]
+    assert slot_cores(3, [0, 1]) == [UNPINNED] * 3
 
 
 def test_random_streams_never_meet() -> None:

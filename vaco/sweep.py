@@ -310,13 +310,14 @@ def run_locally(
     max_retries: int,
     finished: Callable[[Cell, RunResult | None, str | None, float], None],
 ) -> None:
-    """Cells side by side, one single-threaded process per core (``workers`` of them); a cell
+    """Cells side by side, one single-threaded process per core (``workers`` of them, pinned
+    one to each core only when they fill the machine: `slot_cores`); a cell
     whose process is killed by a signal is started again (it resumes from its checkpoint)."""
-    from vaco.loop.parallel import UNPINNED, exited, start_worker, worker_error
+    from vaco.loop.parallel import exited, slot_cores, start_worker, worker_error
 
     available = usable_cores()
     slots = workers or len(available)
-    pinned = slots <= len(available)
+    cores = slot_cores(slots, available)
     queue = list(cells)
     running: dict[int, tuple[Cell, float]] = {}
     procs: dict[int, subprocess.Popen[bytes]] = {}
@@ -326,8 +327,7 @@ def run_locally(
         while queue and free:
             slot, cell = free.pop(0), queue.pop(0)
             directory = dirs[cell.key]
-            core = available[slot % len(available)] if pinned else UNPINNED
-            procs[slot] = start_worker(directory, core, "--cell")
+            procs[slot] = start_worker(directory, cores[slot], "--cell")
             write_text(directory / "worker.pid", f"{procs[slot].pid}\n")
             running[slot] = (cell, time.perf_counter())
         for slot, code in exited(procs).items():

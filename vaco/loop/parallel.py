@@ -78,14 +78,22 @@ def worker_error(directory: Path, default: str) -> str:
     return lines[-1].removeprefix("vaco: error: ") if lines else default
 
 
+def slot_cores(slots: int, available: list[int]) -> list[int]:
+    """The core each of ``slots`` worker processes is pinned to: one each when they fill the
+    machine, else none (UNPINNED). Processes that fill only part of it are left to the
+    scheduler: pinned from the first core, two runs side by side (two sweeps of one worker
+    each) shared core 0 while core 1 idled."""
+    return list(available) if slots == len(available) else [UNPINNED] * slots
+
+
 def assign(seeds: list[int], available: list[int]) -> list[tuple[list[int], int]]:
-    """(seed group, core) per process: even groups pinned to cores, else one unpinned
-    process per seed."""
+    """(seed group, core) per process: even groups, one pinned to each core, when the seeds
+    divide evenly among the cores; else one unpinned process per seed."""
     n = len(available)
-    if len(seeds) % n == 0 or len(seeds) < n:
-        groups = [seeds[i::n] for i in range(min(n, len(seeds)))]
-        return [(g, available[i]) for i, g in enumerate(groups)]
-    return [([s], UNPINNED) for s in seeds]
+    if len(seeds) % n == 0:
+        groups = [seeds[i::n] for i in range(n)]
+        return list(zip(groups, slot_cores(n, available), strict=True))
+    return [([s], core) for s, core in zip(seeds, slot_cores(len(seeds), available), strict=True)]
 
 
 def worker_spec(run: Run, out: RunDir, seeds: list[int]) -> dict[str, Any]:
