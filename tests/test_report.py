@@ -244,3 +244,14 @@ def test_the_report_names_simulator_versions_that_differ() -> None:
     other.simulators.add(("mujoco", "3.11.0", "3.17.0"))
     lines = simulator_lines({("hopper-medium", "bc"): same, ("hopper-medium", "iql"): other})
     assert lines == ["- hopper-medium: recorded with mujoco 3.11.0, evaluated with mujoco 3.17.0"]
+
+
+def test_weight_studies_pass_over_pixel_runs(tmp_path: Path) -> None:
+    """A pixel VACO run's weights read encoded frames, which the studies do not score: the
+    report says so instead of stopping."""
+    from vaco.analysis.report import Group, weight_studies
+
+    name = "datasets_vd4rl_walker_walk_medium_expert_84px"
+    group = Group(name, "vaco", "vaco", pixels=True, runs=[tmp_path / "seed0"])
+    lines = weight_studies({(name, "vaco"): group}, tmp_path)
+    assert lines[-1] == f"| {name}/vaco | seed0 | not studied on pixels | | | | |"

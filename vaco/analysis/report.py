@@ -116,6 +116,8 @@ class Group:
     runs: list[Path] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
     source: str | None = None
+    pixels: bool = False
+    """Whether the runs learn from frames (their dataset summary has an ``obs_shape``)."""
     budget: dict[str, Any] = field(default_factory=dict)
     train_time: list[float] = field(default_factory=list)
     updates: list[int] = field(default_factory=list)
@@ -143,6 +145,7 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         label = cell.get("label") or result.algo
         group = groups.setdefault((name, label), Group(name, label, result.algo))
         group.source = dataset_json["dataset"].get("source")
+        group.pixels = "obs_shape" in dataset_json["dataset"]
         run_cfg = stored["run"]
         group.options = dict(run_cfg.get("options") or {})
         algorithm = stored.get("algorithm") or {}
@@ -512,6 +515,12 @@ def weight_studies(groups: dict[tuple[str, str], Group], out: Path) -> list[str]
             continue
         for run in g.runs:
             found = True
+            if g.pixels:
+                # the studies score state vectors; a pixel run's weights read encoded frames
+                lines.append(
+                    f"| {g.dataset}/{g.label} | {run.name} | not studied on pixels | | | | |"
+                )
+                continue
             if not (run / "checkpoint.npz").exists():
                 # a committed grid cell keeps no checkpoint: its weights cannot be recomputed
                 lines.append(f"| {g.dataset}/{g.label} | {run.name} | no checkpoint here | | | | |")
