@@ -47,12 +47,6 @@ PAPER_ROWS = {"bc": "BC", "td3bc": "TD3+BC", "iql": "IQL", "cql": "CQL", "vaco":
 PIXEL_PAPER_ROWS = {**PAPER_ROWS, "td3bc": "DrQ+BC"}
 """The same on V-D4RL (Table 6), where TD3+BC on pixels is DrQ+BC."""
 _VD4RL = re.compile(r"(?:^|/)(?P<task>[a-z]+_[a-z_]+)/(?P<tier>[a-z_]+)(?:/\d+px)?/?$")
-_VD4RL_FLAT = re.compile(
-    r"(?:^|_)(?P<task>(?:"
-    + "|".join(sorted(DMC_DOMAINS, key=len, reverse=True))
-    + r")_[a-z]+)_(?P<tier>medium_replay|medium_expert|random|medium|expert|mixed)_\d+px$"
-)
-"""A V-D4RL folder as a sweep names its cells (``datasets_vd4rl_walker_walk_medium_84px``)."""
 TIERS = (
     "medium-replay",
     "medium-expert",
@@ -72,6 +66,15 @@ TIERS = (
     "partial",
     "mixed",
 )
+_VD4RL_FLAT = re.compile(
+    r"(?:^|_)(?P<task>(?:"
+    + "|".join(sorted(DMC_DOMAINS, key=len, reverse=True))
+    + r")_[a-z]+)_(?P<tier>"
+    + "|".join(t.replace("-", "_") for t in TIERS)
+    + r")_\d+px$"
+)
+"""A V-D4RL folder as a sweep names its cells (``datasets_vd4rl_walker_walk_medium_84px``);
+its tier is one of `TIERS`, with underscores."""
 HEURISTICS = ("bc-value", "bc-awr")
 ABLATIONS = ("vaco-no-q", "vaco-no-state", "vaco-no-noise", "vaco-alg2")
 MIXED_TIERS = ("medium-replay", "medium-expert", "full-replay", "mixed", "cloned")
