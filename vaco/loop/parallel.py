@@ -90,10 +90,9 @@ def assign(seeds: list[int], available: list[int]) -> list[tuple[list[int], int]
     """(seed group, core) per process: even groups, one pinned to each core, when the seeds
     divide evenly among the cores; else one unpinned process per seed."""
     n = len(available)
-    if len(seeds) % n == 0:
-        groups = [seeds[i::n] for i in range(n)]
-        return list(zip(groups, slot_cores(n, available), strict=True))
-    return [([s], core) for s, core in zip(seeds, slot_cores(len(seeds), available), strict=True)]
+    if len(seeds) % n == 0:  # n processes fill the machine: one pinned to each core
+        return [(seeds[i::n], available[i]) for i in range(n)]
+    return [([s], UNPINNED) for s in seeds]
 
 
 def worker_spec(run: Run, out: RunDir, seeds: list[int]) -> dict[str, Any]:
