@@ -1,0 +1,22 @@
+# Issue 19 point 1: does standardising states change the order on the rebuilt tiers?
+# CORL's BC, TD3+BC and IQL all standardise states with the dataset's mean and std; in vaco
+# only TD3+BC does by default (`normalize_states`), so table1-rebuilt ran BC, IQL and VACO on
+# raw states. This grid is table1-rebuilt's protocol (datasets, budget, evaluation, seeds)
+# with `normalize_states: true` for every method. TD3+BC has no column here: its default is
+# already normalised, so its cells would repeat table1-rebuilt's td3bc column exactly.
+# `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
+# `vaco report benchmarks/results/table1-normalized` renders what has finished.
+name: table1-normalized
+datasets:
+  - datasets/Hopper-v5-medium-expert.hdf5
+  - datasets/Hopper-v5-medium-replay.hdf5
+  - datasets/Walker2d-v5-medium-expert.hdf5
+  - datasets/Walker2d-v5-medium-replay.hdf5
+options: {normalize_states: true}
+algos:
+  - bc
+  - iql
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
+seeds: [0, 1, 2, 3, 4]
+run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
+out: benchmarks/results/table1-normalized
