@@ -1,0 +1,37 @@
+name: table1-normalized
+datasets:
+- spec: datasets/Hopper-v5-medium-expert.hdf5
+  env: null
+- spec: datasets/Hopper-v5-medium-replay.hdf5
+  env: null
+- spec: datasets/Walker2d-v5-medium-expert.hdf5
+  env: null
+- spec: datasets/Walker2d-v5-medium-replay.hdf5
+  env: null
+algos:
+- label: bc
+  algo: bc
+  options: {}
+- label: iql
+  algo: iql
+  options: {}
+- label: vaco-wstates
+  algo: vaco
+  options:
+    outer_states: weighted
+seeds:
+- 0
+- 1
+- 2
+- 3
+- 4
+run:
+  steps: 50000
+  chunk: 1000
+  eval_every: 10000
+  eval_episodes: 10
+  final_eval_episodes: 50
+options:
+  normalize_states: true
+overrides: {}
+out: benchmarks/results/table1-normalized
