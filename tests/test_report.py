@@ -236,6 +236,37 @@ def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
     assert row == f"| d | bc | {within:.1f} | {np.std([60.0, 50.0, 80.0]):.1f} |"
 
 
+def test_decided_pairs_average_row_by_hand() -> None:
+    from vaco.analysis.report import Group, decided_pairs
+
+    finals = {
+        ("Hopper-v5-medium-expert", "bc"): [80.0, 90.0, 100.0],
+        ("Hopper-v5-medium-expert", "iql"): [60.0, 70.0],
+        ("Hopper-v5-medium-replay", "bc"): [20.0, 24.0],
+        ("Hopper-v5-medium-replay", "iql"): [30.0, 31.0, 35.0],
+    }
+    groups = {key: Group(key[0], key[1], key[1], finals=vals) for key, vals in finals.items()}
+    lines = decided_pairs(groups)
+    se = [
+        np.sqrt(
+            np.var(finals[(d, "bc")], ddof=1) / len(finals[(d, "bc")])
+            + np.var(finals[(d, "iql")], ddof=1) / len(finals[(d, "iql")])
+        )
+        for d in ("Hopper-v5-medium-expert", "Hopper-v5-medium-replay")
+    ]
+    diff = np.mean([90.0 - 65.0, 22.0 - 32.0])
+    two_se = 2 * np.sqrt(se[0] ** 2 + se[1] ** 2) / 2
+    assert lines[-1] == (
+        f"| **average** (Table 1) | bc - iql | {diff:+.1f} | {two_se:.1f} | "
+        f"{'yes' if abs(diff) > two_se else 'no'} |"
+    )
+    # one seed on one dataset: no standard error there, so no average row
+    groups[("Hopper-v5-medium-replay", "bc")] = Group(
+        "Hopper-v5-medium-replay", "bc", "bc", finals=[20.0]
+    )
+    assert not any(line.startswith("| **average**") for line in decided_pairs(groups))
+
+
 def test_the_report_names_simulator_versions_that_differ() -> None:
     from vaco.analysis.report import Group, simulator_lines
 

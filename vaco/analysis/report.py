@@ -370,15 +370,29 @@ def _average_rows(
 def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
     """For every dataset and pair of methods: the difference of their mean final scores and
     twice its standard error over seeds (``sqrt(s_a^2 / n_a + s_b^2 / n_b)``, ddof 1). A pair
-    is decided when the difference exceeds that; with fewer than two seeds it cannot be."""
+    is decided when the difference exceeds that; with fewer than two seeds it cannot be.
+    Then the same for the average over each paper table's datasets, where both methods have
+    two seeds or more on every one: the mean of the differences, whose standard error is
+    ``sqrt(sum_d se_d^2) / D`` (the datasets' seeds are independent runs)."""
     lines = [
         "Difference of mean final scores, and twice its standard error over seeds (ddof 1); "
-        "`decided` when the difference is larger, so the seeds do not decide the order.",
+        "`decided` when the difference is larger than that, so the seeds alone would not explain it. An "
+        "**average** row compares the means over a table's datasets (the score table's "
+        "average row), with the standard error of that mean.",
         "",
         "| dataset | pair | difference | 2 x s.e. | decided |",
         "|---|---|---|---|---|",
     ]
-    for dataset in sorted({d for d, _ in groups}):
+
+    def row(name: str, a: str, b: str, diff: float, se: float | None) -> str:
+        if se is None:
+            return f"| {name} | {a} - {b} | {diff:+.1f} | | n < 2 |"
+        verdict = "yes" if abs(diff) > 2 * se else "no"
+        return f"| {name} | {a} - {b} | {diff:+.1f} | {2 * se:.1f} | {verdict} |"
+
+    stats: dict[tuple[str, str, str], tuple[float, float | None]] = {}
+    datasets = sorted({d for d, _ in groups})
+    for dataset in datasets:
         labels = sorted((lab for d, lab in groups if d == dataset), key=_label_order)
         for i, a in enumerate(labels):
             for b in labels[i + 1 :]:
@@ -386,12 +400,29 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
                 if not fa or not fb:
                     continue
                 diff = float(np.mean(fa) - np.mean(fb))
-                if min(len(fa), len(fb)) < 2:
-                    lines.append(f"| {dataset} | {a} - {b} | {diff:+.1f} | | n < 2 |")
-                    continue
-                se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
-                verdict = "yes" if abs(diff) > 2 * se else "no"
-                lines.append(f"| {dataset} | {a} - {b} | {diff:+.1f} | {2 * se:.1f} | {verdict} |")
+                se = None
+                if min(len(fa), len(fb)) >= 2:
+                    se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
+                stats[(dataset, a, b)] = (diff, se)
+                lines.append(row(dataset, a, b, diff, se))
+    by_table: dict[int | None, list[str]] = defaultdict(list)
+    for dataset in datasets:
+        by_table[paper_table(dataset)].append(dataset)
+    for table in sorted(by_table, key=lambda t: (t is None, t or 0)):
+        members = by_table[table]
+        if len(members) < 2:
+            continue
+        name = f"**average** ({PAPER_TABLES[table].split(':')[0] if table else 'other datasets'})"
+        for a, b in sorted(
+            {(a, b) for _, a, b in stats}, key=lambda p: (_label_order(p[0]), _label_order(p[1]))
+        ):
+            found = [stats.get((d, a, b), (0.0, None)) for d in members]
+            ses = [se for _, se in found if se is not None]
+            if len(ses) < len(members):
+                continue
+            diffs = [diff for diff, _ in found]
+            se = float(np.sqrt(np.sum(np.square(ses)))) / len(members)
+            lines.append(row(name, a, b, float(np.mean(diffs)), se))
     return lines
 
 
