@@ -5,10 +5,17 @@
 # 50 at the end). `python -m benchmarks.grid configs/table1-long.yaml --commit` skips committed
 # cells, so a grid cut short continues from a fresh clone. VACO runs as the grid chose it,
 # vaco-wstates (outer_states=weighted; configs/table1-rebuilt.yaml, vaco-design.md).
+# These cells ran on raw states, vaco's locomotion default when they ran: the columns pin
+# normalize_states: false (and VACO's outer_states) so that a rerun repeats them; TD3+BC
+# standardises states as it always did. configs/table1-normalized.yaml is the same protocol
+# with states standardised, the locomotion default since.
 name: table1-long
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
-algos: [bc, iql, {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}]
+algos:
+  - {label: bc, algo: bc, options: {normalize_states: false}}
+  - {label: iql, algo: iql, options: {normalize_states: false}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false}}
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long

@@ -1,8 +1,9 @@
 # Issue 19 point 1: does standardising states change the order on the rebuilt tiers?
 # CORL's BC, TD3+BC and IQL all standardise states with the dataset's mean and std; in vaco
-# only TD3+BC does by default (`normalize_states`), so table1-rebuilt ran BC, IQL and VACO on
+# only TD3+BC did by default (`normalize_states`), so table1-rebuilt ran BC, IQL and VACO on
 # raw states. This grid is table1-rebuilt's protocol (datasets, budget, evaluation, seeds)
-# with `normalize_states: true` for every method. TD3+BC has no column here: its default is
+# with `normalize_states: true` for every method, the locomotion default since its first
+# cells (IQL at seed 0: 103.2 and 95.7 on the medium-expert tiers, against 5.6 and 34.0 raw). TD3+BC has no column here: its default is
 # already normalised, so its cells would repeat table1-rebuilt's td3bc column exactly.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.

@@ -12,6 +12,10 @@
 # vaco-wstates is VACO with outer_states=weighted: the outer objective averages Q over the
 # weighted batch, so the weights can value states (benchmarks/results/vaco-design.md);
 # `python -m benchmarks.grid configs/table1-rebuilt.yaml --labels vaco-wstates --commit`.
+# These cells ran on raw states, vaco's locomotion default when they ran: the columns pin
+# normalize_states: false (and VACO's outer_states) so that a rerun repeats them; TD3+BC
+# standardises states as it always did. configs/table1-normalized.yaml is the same protocol
+# with states standardised, the locomotion default since.
 name: table1-rebuilt
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
@@ -20,11 +24,11 @@ datasets:
   - datasets/Walker2d-v5-medium-replay.hdf5
 # The vaco column is the paper's path (outer_states=data), vaco's default when the grid began.
 algos:
-  - bc
+  - {label: bc, algo: bc, options: {normalize_states: false}}
   - td3bc
-  - iql
-  - {label: vaco, algo: vaco, options: {outer_states: data}}
-  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
+  - {label: iql, algo: iql, options: {normalize_states: false}}
+  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-rebuilt

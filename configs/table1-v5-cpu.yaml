@@ -3,6 +3,10 @@
 # Record the data first:
 #   vaco data record hopper-medium-replay-v5 --no-minari
 #   vaco data record hopper-medium-expert-v5 --size 100000 --no-minari
+# These cells ran on raw states, vaco's locomotion default when they ran: the columns pin
+# normalize_states: false (and VACO's outer_states) so that a rerun repeats them; TD3+BC
+# standardises states as it always did. configs/table1-normalized.yaml is the same protocol
+# with states standardised, the locomotion default since.
 name: table1-v5-cpu
 datasets:
   - datasets/Hopper-v5-medium-replay.hdf5
@@ -12,6 +16,10 @@ datasets:
 # single-threaded process on this CPU made 5.8 CQL updates/s against IQL's 180, so 20k
 # updates would take about an hour per cell. configs/table1-v5.yaml has it, for a GPU or a
 # cluster.
-algos: [bc, td3bc, iql, vaco]
+algos:
+  - {label: bc, algo: bc, options: {normalize_states: false}}
+  - td3bc
+  - {label: iql, algo: iql, options: {normalize_states: false}}
+  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false}}
 seeds: [0, 1, 2]
 run: {steps: 20000, chunk: 1000, eval_every: 5000, eval_episodes: 10}

@@ -146,6 +146,23 @@ def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
     assert outer_states("vaco", "projectile") == "data"
 
 
+def test_locomotion_standardises_states_for_every_algorithm(tmp_path: Path) -> None:
+    hopper = tmp_path / "hopper_medium-v2.hdf5"
+    write_d4rl_file(hopper, [6, 5], timeout_eps={1}, obs_dim=11, act_dim=3)
+    for algo in ("bc", "iql", "vaco", "td3bc", "cql"):
+        run = Run(RunConfig(algo=algo, dataset=str(hopper), options=dict(TINY)))
+        assert run.config.normalize_states, algo
+        obs = run.dataset.observations
+        np.testing.assert_allclose(run.prep.obs_mean, obs.mean(axis=0), rtol=1e-5, atol=1e-6)
+    raw = Run(
+        RunConfig(algo="bc", dataset=str(hopper), options={**TINY, "normalize_states": False})
+    )
+    assert not raw.config.normalize_states and set(raw.prep.obs_std) == {1.0}
+    assert not Run(
+        RunConfig(algo="bc", dataset="projectile", options=dict(TINY))
+    ).config.normalize_states
+
+
 @pytest.mark.parametrize("domain", list(PORTS))
 def test_every_algorithm_trains_and_evaluates_in_the_real_env(
     ports: dict[str, str], domain: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch

@@ -121,6 +121,8 @@ class Group:
     source: str | None = None
     pixels: bool = False
     """Whether the runs learn from frames (their dataset summary has an ``obs_shape``)."""
+    standardised: set[bool] = field(default_factory=set)
+    """Whether the runs standardised states (``normalize_states`` as they ran)."""
     budget: dict[str, Any] = field(default_factory=dict)
     train_time: list[float] = field(default_factory=list)
     updates: list[int] = field(default_factory=list)
@@ -153,6 +155,8 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
         group.options = dict(run_cfg.get("options") or {})
         algorithm = stored.get("algorithm") or {}
         group.path = {k: algorithm[k] for k in PATH_FIELDS if k in algorithm}
+        if "normalize_states" in algorithm and not group.pixels:
+            group.standardised.add(bool(algorithm["normalize_states"]))
         group.budget = {
             "steps_per_phase": result.steps_per_phase,
             "eval_every": run_cfg.get("eval_every"),
@@ -624,7 +628,8 @@ report says which each column ran."""
 
 
 def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
-    """One line per column: its algorithm, the options it set, and VACO's path."""
+    """One line per column: its algorithm, the options it set, VACO's path, and whether its
+    runs standardised states."""
     lines = []
     for label in sorted({g.label for g in groups.values()}, key=_label_order):
         g = next(g for g in groups.values() if g.label == label)
@@ -634,6 +639,10 @@ def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
         path = {k: v for k, v in g.path.items() if k not in g.options}
         if path:
             parts.append(", ".join(f"{k}={v}" for k, v in path.items()))
+        standardised = set().union(*(g.standardised for g in groups.values() if g.label == label))
+        if standardised:
+            states = {frozenset({True}): "standardised", frozenset({False}): "raw"}
+            parts.append("states " + states.get(frozenset(standardised), "raw in some runs"))
         lines.append(f"- {label}: " + "; ".join(parts))
     return lines
 

@@ -42,9 +42,14 @@ Walker2d tiers it is the one configuration whose weights rank the data (80-90% o
 on medium-expert's expert half, Pearson(episode weight, return) 0.69-0.94), where the
 paper's path put under half there and ranked episodes against their returns; on the
 projectile toy, whose tiers share their states, the paper's path ranks and the weighted one
-does not (benchmarks/results/vaco-design.md). They apply to every algorithm whose config has
-the field (dropout: IQL's only), unless the run sets it or a named variant's preset does
-(``vaco-paper`` keeps the paper's path everywhere).
+does not (benchmarks/results/vaco-design.md). Locomotion states are standardised with the
+dataset's mean and std for every algorithm (``normalize_states``), as CORL's BC, TD3+BC, IQL
+and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k updates scored 5.6 and
+34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2 and 95.7 with them
+standardised (seed 0, 50 final episodes; benchmarks/results/table1-normalized). Grids begun
+on raw states pin ``normalize_states: false`` in their configs. These settings apply to
+every algorithm whose config has the field (dropout: IQL's only), unless the run sets it or a
+named variant's preset does (``vaco-paper`` keeps the paper's path everywhere).
 
 **Protocol**: 100 evaluation episodes for AntMaze (the paper's Table 2, 5 seeds); 10 for
 Adroit and Kitchen (Tables 4 and 5, 3 seeds); 10 elsewhere.
@@ -90,7 +95,9 @@ class Domain:
 
 DOMAINS: dict[str, Domain] = {
     "generic": Domain("generic"),
-    "locomotion": Domain("locomotion", algo_defaults={"outer_states": "weighted"}),
+    "locomotion": Domain(
+        "locomotion", algo_defaults={"outer_states": "weighted", "normalize_states": True}
+    ),
     "antmaze": Domain(
         "antmaze",
         obs_keys=("achieved_goal", "observation"),
