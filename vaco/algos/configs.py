@@ -37,7 +37,11 @@ class CommonConfig:
     adam_eps: float = doc("Adam epsilon", 1e-5)
     weight_decay: float = doc("L2 weight decay added to gradients (PyTorch Adam semantics)", 1e-6)
     tau: float = doc("Polyak rate of target networks", 0.005)
-    normalize_states: bool = doc("standardise states with dataset mean/std (TD3+BC)", False)
+    normalize_states: bool = doc(
+        "standardise states with dataset mean/std (TD3+BC's default; on locomotion data every "
+        "algorithm's, a domain default)",
+        False,
+    )
     reward_mode: RewardMode = doc(
         "reward convention: auto, none, locomotion (IQL) or antmaze (r - 1)", "auto"
     )
