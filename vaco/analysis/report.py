@@ -240,16 +240,21 @@ def paper_table(dataset: str) -> int | None:
     return min(tables) if tables else None
 
 
-def score_tables(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[dict[str, Any]]]:
-    """One score table per paper table (datasets of no paper table last), and the CSV rows."""
+def datasets_by_table(groups: dict[tuple[str, str], Group]) -> list[tuple[int | None, list[str]]]:
+    """The groups' datasets, sorted, under their paper table, in table order (None last)."""
     by_table: dict[int | None, list[str]] = defaultdict(list)
     for dataset in sorted({d for d, _ in groups}):
         by_table[paper_table(dataset)].append(dataset)
+    return sorted(by_table.items(), key=lambda item: (item[0] is None, item[0] or 0))
+
+
+def score_tables(groups: dict[tuple[str, str], Group]) -> tuple[list[str], list[dict[str, Any]]]:
+    """One score table per paper table (datasets of no paper table last), and the CSV rows."""
     lines: list[str] = []
     rows: list[dict[str, Any]] = []
-    for table in sorted(by_table, key=lambda t: (t is None, t or 0)):
+    for table, datasets in datasets_by_table(groups):
         title = PAPER_TABLES.get(table, "") if table else "Datasets outside the paper's tables"
-        part, part_rows = score_table(groups, by_table[table])
+        part, part_rows = score_table(groups, datasets)
         lines += [f"### {title}", "", *part, ""]
         rows += part_rows
     return lines, rows
@@ -380,9 +385,9 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
     ``sqrt(sum_d se_d^2) / D`` (the datasets' seeds are independent runs)."""
     lines = [
         "Difference of mean final scores, and twice its standard error over seeds (ddof 1); "
-        "`decided` when the difference is larger than that, so the seeds alone would not explain it. An "
-        "**average** row compares the means over a table's datasets (the score table's "
-        "average row), with the standard error of that mean.",
+        "`decided` when the difference is larger than that, so the seeds alone would not "
+        "explain it. An **average** row compares the means over a table's datasets (the score "
+        "table's average row), with the standard error of that mean.",
         "",
         "| dataset | pair | difference | 2 x s.e. | decided |",
         "|---|---|---|---|---|",
@@ -395,8 +400,7 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
         return f"| {name} | {a} - {b} | {diff:+.1f} | {2 * se:.1f} | {verdict} |"
 
     stats: dict[tuple[str, str, str], tuple[float, float | None]] = {}
-    datasets = sorted({d for d, _ in groups})
-    for dataset in datasets:
+    for dataset in sorted({d for d, _ in groups}):
         labels = sorted((lab for d, lab in groups if d == dataset), key=_label_order)
         for i, a in enumerate(labels):
             for b in labels[i + 1 :]:
@@ -409,11 +413,7 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
                     se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
                 stats[(dataset, a, b)] = (diff, se)
                 lines.append(row(dataset, a, b, diff, se))
-    by_table: dict[int | None, list[str]] = defaultdict(list)
-    for dataset in datasets:
-        by_table[paper_table(dataset)].append(dataset)
-    for table in sorted(by_table, key=lambda t: (t is None, t or 0)):
-        members = by_table[table]
+    for table, members in datasets_by_table(groups):
         if len(members) < 2:
             continue
         name = f"**average** ({PAPER_TABLES[table].split(':')[0] if table else 'other datasets'})"
@@ -641,8 +641,8 @@ def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
             parts.append(", ".join(f"{k}={v}" for k, v in path.items()))
         standardised = set().union(*(g.standardised for g in groups.values() if g.label == label))
         if standardised:
-            states = {frozenset({True}): "standardised", frozenset({False}): "raw"}
-            parts.append("states " + states.get(frozenset(standardised), "raw in some runs"))
+            states = {True: "standardised", False: "raw"}[True in standardised]
+            parts.append("states " + (states if len(standardised) == 1 else "raw in some runs"))
         lines.append(f"- {label}: " + "; ".join(parts))
     return lines
 
