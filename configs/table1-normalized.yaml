@@ -5,6 +5,8 @@
 # with `normalize_states: true` for every method, the locomotion default since its first
 # cells (IQL at seed 0: 103.2 and 95.7 on the medium-expert tiers, against 5.6 and 34.0 raw). TD3+BC has no column here: its default is
 # already normalised, so its cells would repeat table1-rebuilt's td3bc column exactly.
+# vaco-action adds the first-order advantage of each sample's action to the weighted
+# objective's signal at the same spread as its state term (`action_term`, vaco-design.md).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -18,6 +20,7 @@ algos:
   - bc
   - iql
   - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
+  - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized

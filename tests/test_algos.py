@@ -22,6 +22,7 @@ from vaco.algos.vaco import (
     noise_sigma,
     outer_objective,
     virtual_step,
+    with_action_term,
 )
 from vaco.algos.value import expectile_loss, td_target, twin_q_loss
 from vaco.algos.weighted import value_weights
@@ -175,6 +176,31 @@ def test_centered_and_local_meta_signals() -> None:
     assert float(jnp.linalg.norm(x)) > 0
     assert float(jnp.linalg.norm(x - y) / jnp.linalg.norm(y)) < 1e-5
     assert np.allclose(inner.pred, pi, atol=1e-6)
+
+
+def test_action_term_adds_the_rescaled_first_order_advantage() -> None:
+    """``action_term=c``: dJ/dalpha gains the weights' VJP of ``-k A_i / (B q_scale)``, ``A``
+    the first-order advantage and ``k`` such that the term's spread is ``c`` times that of the
+    policy's values Q(s, pi(s + noise)) / (B q_scale), the weighted objective's direct term."""
+    problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(5), hidden=32, eta=1e-3)
+    problem = problem._replace(weighted_states=True, q_scale=jnp.asarray(2.0))
+    _, g0, _ = hypergradient_autodiff(problem, alpha, phi)
+    _, g2, inner = with_action_term(hypergradient_autodiff, 2.0)(problem, alpha, phi)
+    obs, b = problem.batch.observations, problem.batch.observations.shape[0]
+    pi = problem.policy_apply(phi, obs)
+    dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
+    first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)
+    values = problem.q_fn(obs, problem.policy_apply(phi, problem.noisy_obs))
+    term = -first / (b * 2.0)
+    term = term * 2.0 * (jnp.std(values) / (b * 2.0)) / jnp.std(term)
+    _, vjp = jax.vjp(problem.weight_fn, alpha)
+    (by_hand,) = vjp(term)
+    x, y, base = (jax.flatten_util.ravel_pytree(g)[0] for g in (g2, by_hand, g0))
+    assert float(jnp.linalg.norm(y)) > 0.1 * float(jnp.linalg.norm(base))
+    assert float(jnp.linalg.norm(x - base - y) / jnp.linalg.norm(y)) < 1e-4
+    assert np.allclose(inner.pred, pi, atol=1e-6)
+    with pytest.raises(VacoError, match="action_term"):
+        make_algorithm("vaco", 3, 2, {"action_term": -1.0})
 
 
 def test_weighted_signal_is_the_weighted_outer_objectives_hypergradient() -> None:

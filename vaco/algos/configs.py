@@ -218,6 +218,15 @@ class VACOConfig(ValueConfig):
         "Locomotion datasets default to weighted (vaco/data/domains.py); vaco-paper keeps data",
         "data",
     )
+    action_term: float = doc(
+        "add to the meta network's signal each sample's first-order advantage over the "
+        "policy's action, -(a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)) (meta_signal=local's term), "
+        "rescaled per batch so its std is this multiple of the std of the policy's value "
+        "Q(s, pi(s)) over the batch, the scale of outer_states=weighted's direct term. The "
+        "one-step hypergradient weighs that action term by eta, which leaves it orders below "
+        "the direct state term; 0 (the paper's path) adds nothing (vaco-design.md)",
+        0.0,
+    )
     meta_use_advantage: bool = doc(
         "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
         "standardised over the batch like Q",

@@ -250,6 +250,38 @@ def hypergradient_local(
     return value, grad_alpha, inner
 
 
+def action_term_cotangent(
+    problem: OuterProblem, policy_params: Any, pred: jax.Array, scale: float
+) -> jax.Array:
+    """``action_term``'s addition to ``dJ/dw``: ``-c A_i / (B q_scale)`` with ``A_i`` the
+    first-order advantage of sample ``i``'s action over ``pred = pi(s_i)``, and ``c`` the
+    batch's ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term has the spread of
+    the weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``. No gradient."""
+    p = problem
+    obs = p.batch.observations
+    advantage = first_order_advantage(p.q_fn, obs, p.batch.actions, pred)
+    state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
+    c = scale * jnp.std(state_value) / (jnp.std(advantage) + 1e-12)
+    return jax.lax.stop_gradient(-c * advantage / (advantage.shape[0] * p.q_scale))
+
+
+Hypergradient = Callable[[OuterProblem, Any, Any], tuple[jax.Array, Any, InnerStep]]
+
+
+def with_action_term(hypergradient: Hypergradient, scale: float) -> Hypergradient:
+    """``hypergradient`` with `action_term_cotangent` added to its ``dJ/dw`` (``action_term``)."""
+
+    def combined(
+        problem: OuterProblem, meta_params: Any, policy_params: Any
+    ) -> tuple[jax.Array, Any, InnerStep]:
+        value, grad_alpha, inner = hypergradient(problem, meta_params, policy_params)
+        _, weight_vjp = jax.vjp(problem.weight_fn, meta_params)
+        (extra,) = weight_vjp(action_term_cotangent(problem, policy_params, inner.pred, scale))
+        return value, jax.tree_util.tree_map(jnp.add, grad_alpha, extra), inner
+
+    return combined
+
+
 HYPERGRADIENTS = {"closed-form": hypergradient_closed_form, "autodiff": hypergradient_autodiff}
 
 
@@ -270,6 +302,8 @@ class VACO(ValueAndPolicy):
     def __init__(self, config: VACOConfig, obs_dim: int, act_dim: int) -> None:
         if config.meta_every < 1 or config.meta_steps < 1:
             raise VacoError("meta_every and meta_steps must be at least 1")
+        if config.action_term < 0.0:
+            raise VacoError(f"action_term must be 0 or more (got {config.action_term})")
         if config.weight_ratio <= 1.0:
             raise VacoError(f"weight_ratio must be above 1 (got {config.weight_ratio})")
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
@@ -346,9 +380,11 @@ class VACO(ValueAndPolicy):
         if cfg.meta_signal == "centered":
             center = batch_mean_action_gradient(problem, state.policy.params)
             problem = problem._replace(center=center)
-        hypergradient = (
+        hypergradient: Hypergradient = (
             hypergradient_local if cfg.meta_signal == "local" else HYPERGRADIENTS[cfg.hypergradient]
         )
+        if cfg.action_term:
+            hypergradient = with_action_term(hypergradient, cfg.action_term)
         outer, grad_alpha, inner = hypergradient(problem, meta_params, state.policy.params)
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at

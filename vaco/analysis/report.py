@@ -622,7 +622,7 @@ def wall_times(groups: dict[tuple[str, str], Group]) -> list[str]:
     return lines
 
 
-PATH_FIELDS = ("outer_states", "meta_signal", "schedule")
+PATH_FIELDS = ("outer_states", "meta_signal", "action_term", "schedule")
 """VACO's fields that pick the paper's path or a departure from it (vaco-design.md); the
 report says which each column ran."""
 
@@ -679,7 +679,8 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
         f"- Seeds per cell: {', '.join(map(str, seeds))}",
         "- Budget: " + "; ".join(budgets),
         "",
-        "Columns (VACO's paper path is outer_states=data, meta_signal=paper, schedule=two-phase):",
+        "Columns (VACO's paper path is outer_states=data, meta_signal=paper, action_term=0, "
+        "schedule=two-phase):",
         "",
         *column_lines(groups),
         "",
