@@ -26,7 +26,7 @@ lint: $(STAMP)
 
 # Two test processes (pytest-xdist): most tests wait on XLA compiling, one core each.
 test: lint
-	$(BIN)/python -m pytest -q -n 2 --durations=15
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup --durations=15
 
 clean:
 	rm -rf $(VENV) runs

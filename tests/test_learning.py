@@ -31,6 +31,8 @@ def fraction_of_optimum(run_dir: Path, seed: int) -> float:
 
 @pytest.fixture(scope="module")
 def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
+    """Every algorithm on the toy; its tests share one xdist group (see test_report's
+    ``sweep_root``)."""
     root = tmp_path_factory.mktemp("projectile")
     fractions = {}
     for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql"):
@@ -51,6 +53,7 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("projectile_runs")
 def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, list[float]]) -> None:
     bc, iql, vaco = (float(np.mean(projectile_runs[a])) for a in ("bc", "iql", "vaco"))
     # BC averages the four random angles per height; IQL and VACO use the learned Q.
@@ -61,6 +64,7 @@ def test_value_based_methods_beat_bc_on_projectile(projectile_runs: dict[str, li
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("projectile_runs")
 def test_q_maximising_baselines_beat_bc_on_projectile(
     projectile_runs: dict[str, list[float]],
 ) -> None:

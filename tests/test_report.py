@@ -24,6 +24,8 @@ TINY = {"hidden": 16, "batch_size": 32}
 
 @pytest.fixture(scope="module")
 def sweep_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Six tiny cells. Its tests share `xdist_group("sweep_root")`, so under the Makefile's
+    ``--dist loadgroup`` one worker builds it rather than each worker that runs one."""
     root = tmp_path_factory.mktemp("report") / "runs"
     grid = {
         "name": "report-test",
@@ -64,6 +66,7 @@ def test_task_names_match_the_paper_tables() -> None:
     }
 
 
+@pytest.mark.xdist_group("sweep_root")
 def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
     out = sweep_root.parent / "report"
     assert main(["report", str(sweep_root), "--out", str(out)]) == 0
@@ -164,6 +167,7 @@ def test_tier_shares_and_weight_by_step_by_hand() -> None:
     assert weight_by_step(weight, step, None)[0]["all"] == {"rows": 2, "mean_weight": 1.5}
 
 
+@pytest.mark.xdist_group("sweep_root")
 def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Path) -> None:
     from vaco.data import load_dataset, write_hdf5
 
@@ -204,6 +208,7 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
     }
 
 
+@pytest.mark.xdist_group("sweep_root")
 def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_path: Path) -> None:
     """A grid's committed cells keep no checkpoint (benchmarks/grid.py): the report still
     renders, and says which weight studies it could not recompute."""
