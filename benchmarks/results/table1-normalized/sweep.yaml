@@ -19,6 +19,11 @@ algos:
   algo: vaco
   options:
     outer_states: weighted
+- label: vaco-action
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
 seeds:
 - 0
 - 1
