@@ -57,6 +57,8 @@ def test_domains_from_names() -> None:
     assert domain_of("FrankaKitchen-v1").name == "kitchen"
     assert domain_of("Hopper-v5").name == "locomotion"
     assert domain_of("InvertedPendulum-v5").name == "generic"
+    assert domain_of("projectile-medium-expert").name == "projectile"
+    assert domain_of("vaco/Projectile-v0").name == "projectile"
 
 
 def test_nested_dict_observations_flatten_in_key_then_sorted_order() -> None:
@@ -144,6 +146,18 @@ def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
     assert outer_states("vaco", str(hopper), outer_states="data") == "data"  # the run's own too
     assert outer_states("vaco", ports["kitchen"]) == "data"
     assert outer_states("vaco", "projectile") == "data"
+    # the toy adds the action term; a variant's preset and the run's own option win
+    assert (
+        Run(RunConfig(algo="vaco", dataset="projectile", options=dict(TINY))).config.action_term
+        == 1.0
+    )  # type: ignore[attr-defined]
+    for algo, options, expected in (("vaco-paper", {}, 0.0), ("vaco", {"action_term": 0.5}, 0.5)):
+        run = Run(RunConfig(algo=algo, dataset="projectile", options={**TINY, **options}))
+        assert run.config.action_term == expected  # type: ignore[attr-defined]
+    assert (
+        Run(RunConfig(algo="vaco", dataset=str(hopper), options=dict(TINY))).config.action_term
+        == 0.0
+    )  # type: ignore[attr-defined]
 
 
 def test_locomotion_standardises_states_for_every_algorithm(tmp_path: Path) -> None:

@@ -72,7 +72,7 @@ def test_report_is_computed_from_the_runs(sweep_root: Path) -> None:
     assert main(["report", str(sweep_root), "--out", str(out)]) == 0
     text = (out / "report.md").read_text()
     # the report says which VACO path each column ran
-    path = "outer_states=data, meta_signal=paper, action_term=0.0, schedule=two-phase"
+    path = "outer_states=data, meta_signal=paper, action_term=1.0, schedule=two-phase"
     assert f"- vaco: `vaco`; options batch_size=32, hidden=16; {path}" in text
     # the table's numbers are the seeds' final scores, recomputed here
     for label in ("vaco", "bc-awr", "vaco-no-q"):

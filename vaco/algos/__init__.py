@@ -77,8 +77,9 @@ ALGORITHMS: dict[str, Spec] = {
     "vaco-paper": Spec(
         "vaco.algos.vaco:VACO",
         VACOConfig,
-        {"outer_states": "data"},
-        "VACO with Eq. 6 as the paper writes it (outer objective over the data's states)",
+        {"outer_states": "data", "action_term": 0.0},
+        "VACO with Eq. 6 and 8 as the paper writes them (outer objective over the data's "
+        "states, no added action term)",
     ),
     "vaco-alg2": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {"schedule": "joint"}, "VACO, Algorithm 2 (joint)"

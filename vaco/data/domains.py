@@ -2,7 +2,7 @@
 
 A dataset's domain is found from its environment id or name (`domain_of`): ``antmaze``,
 ``adroit`` (pen, door, hammer, relocate), ``kitchen``, ``locomotion`` (hopper, halfcheetah,
-walker2d, ant) or ``generic`` for anything else. Every run stores the conventions it used in
+walker2d, ant), ``projectile`` (vaco's toy) or ``generic`` for anything else. Every run stores the conventions it used in
 its ``config.yaml`` (``domain``) and ``dataset.json`` (observation order, evaluation env).
 
 **Observations.** AntMaze and Kitchen have dict observations in Minari and in
@@ -50,6 +50,9 @@ standardised (seed 0, 50 final episodes; benchmarks/results/table1-normalized). 
 on raw states pin ``normalize_states: false`` in their configs. These settings apply to
 every algorithm whose config has the field (dropout: IQL's only), unless the run sets it or a
 named variant's preset does (``vaco-paper`` keeps the paper's path everywhere).
+On the projectile toy VACO adds each sample's first-order advantage to its meta signal
+(``action_term=1``): the demo's VACO rose from 97.77 ± 1.33 to 99.08 ± 0.79 (IQL 99.73 ± 0.24),
+and on the toy's mixture the expert half kept 88-90% of the weight (vaco-design.md).
 
 **Protocol**: 100 evaluation episodes for AntMaze (the paper's Table 2, 5 seeds); 10 for
 Adroit and Kitchen (Tables 4 and 5, 3 seeds); 10 elsewhere.
@@ -95,6 +98,7 @@ class Domain:
 
 DOMAINS: dict[str, Domain] = {
     "generic": Domain("generic"),
+    "projectile": Domain("projectile", algo_defaults={"action_term": 1.0}),
     "locomotion": Domain(
         "locomotion", algo_defaults={"outer_states": "weighted", "normalize_states": True}
     ),
@@ -145,6 +149,8 @@ _FAMILY_DOMAIN = {
 def domain_of(*names: str | None) -> Domain:
     """The domain of the first name (env id, dataset id or file name) that has one."""
     for name in names:
+        if name and "projectile" in name.lower():  # the toy: projectile, vaco/Projectile-v0
+            return DOMAINS["projectile"]
         family = env_family(name)
         if family is not None:
             return DOMAINS[_FAMILY_DOMAIN[family]]
