@@ -14,6 +14,7 @@ from vaco.loop.logs import read_metrics
 from vaco.loop.run import RunConfig
 from vaco.loop.train import train
 
+PAPER_SIGNAL = {algo: {"action_term": 0.0} for algo in ("vaco", "vaco-alg2", "vaco-paper")}
 REFERENCE = json.loads((Path(__file__).parent / "data" / "reference_runs.json").read_text())
 
 
@@ -25,7 +26,8 @@ def run_numbers(tmp: Path, algo: str, parallel: str, options: dict[str, str]) ->
         steps=100,
         chunk=50,
         eval_episodes=5,
-        options={"hidden": 32, "batch_size": 64, **options},
+        # stored on the paper's signal, before the toy's domain default action_term=1
+        options={"hidden": 32, "batch_size": 64, **PAPER_SIGNAL.get(algo, {}), **options},
         tensorboard=False,
         parallel=parallel,  # type: ignore[arg-type]
     )

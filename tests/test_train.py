@@ -401,10 +401,12 @@ def test_processes_mode_matches_vmap(tmp_path: Path) -> None:
 
 
 def test_collapsing_meta_weights_warn(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # an unbounded output with a large meta learning rate collapses within a few chunks
+    # an unbounded output with a large meta learning rate collapses within a few chunks, on
+    # the paper's signal (with the toy's default action term, larger, this run went on to
+    # NaN at step 683 and stopped with the run's NaN error instead)
     out = tmp_path / "collapse"
     args = ["--dataset", "projectile-medium-expert", "--no-tensorboard"]
-    args += ["--meta-output", "softplus", "--meta-lr", "1e-2"]
+    args += ["--meta-output", "softplus", "--meta-lr", "1e-2", "--action-term", "0"]
     assert (
         main(
             ["train", "vaco", "--steps", "400", "--chunk", "100", "--seeds", "0"]
