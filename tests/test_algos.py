@@ -183,16 +183,17 @@ def test_action_term_adds_the_rescaled_first_order_advantage() -> None:
     the first-order advantage and ``k`` such that the term's spread is ``c`` times that of the
     policy's values Q(s, pi(s + noise)) / (B q_scale), the weighted objective's direct term."""
     problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(5), hidden=32, eta=1e-3)
-    problem = problem._replace(weighted_states=True, q_scale=jnp.asarray(2.0))
+    q_scale, scale = 2.0, 2.0
+    problem = problem._replace(weighted_states=True, q_scale=jnp.asarray(q_scale))
     _, g0, _ = hypergradient_autodiff(problem, alpha, phi)
-    _, g2, inner = with_action_term(hypergradient_autodiff, 2.0)(problem, alpha, phi)
+    _, g2, inner = with_action_term(hypergradient_autodiff, scale)(problem, alpha, phi)
     obs, b = problem.batch.observations, problem.batch.observations.shape[0]
     pi = problem.policy_apply(phi, obs)
     dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
     first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)
     values = problem.q_fn(obs, problem.policy_apply(phi, problem.noisy_obs))
-    term = -first / (b * 2.0)
-    term = term * 2.0 * (jnp.std(values) / (b * 2.0)) / jnp.std(term)
+    term = -first / (b * q_scale)
+    term = term * scale * (jnp.std(values) / (b * q_scale)) / jnp.std(term)
     _, vjp = jax.vjp(problem.weight_fn, alpha)
     (by_hand,) = vjp(term)
     x, y, base = (jax.flatten_util.ravel_pytree(g)[0] for g in (g2, by_hand, g0))

@@ -136,9 +136,12 @@ def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
     hopper = tmp_path / "hopper_medium-v2.hdf5"
     write_d4rl_file(hopper, [6, 5], timeout_eps={1}, obs_dim=11, act_dim=3)
 
-    def outer_states(algo: str, dataset: str, **options: str) -> str:
+    def resolved(name: str, algo: str, dataset: str, **options: object) -> object:
         run = Run(RunConfig(algo=algo, dataset=dataset, options={**TINY, **options}))
-        return run.config.outer_states  # type: ignore[attr-defined, no-any-return]
+        return getattr(run.config, name)
+
+    def outer_states(algo: str, dataset: str, **options: object) -> object:
+        return resolved("outer_states", algo, dataset, **options)
 
     assert outer_states("vaco", str(hopper)) == "weighted"  # the locomotion domain's default
     assert outer_states("vaco-alg2", str(hopper)) == "weighted"
@@ -147,17 +150,10 @@ def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
     assert outer_states("vaco", ports["kitchen"]) == "data"
     assert outer_states("vaco", "projectile") == "data"
     # the toy adds the action term; a variant's preset and the run's own option win
-    assert (
-        Run(RunConfig(algo="vaco", dataset="projectile", options=dict(TINY))).config.action_term
-        == 1.0
-    )  # type: ignore[attr-defined]
-    for algo, options, expected in (("vaco-paper", {}, 0.0), ("vaco", {"action_term": 0.5}, 0.5)):
-        run = Run(RunConfig(algo=algo, dataset="projectile", options={**TINY, **options}))
-        assert run.config.action_term == expected  # type: ignore[attr-defined]
-    assert (
-        Run(RunConfig(algo="vaco", dataset=str(hopper), options=dict(TINY))).config.action_term
-        == 0.0
-    )  # type: ignore[attr-defined]
+    assert resolved("action_term", "vaco", "projectile") == 1.0
+    assert resolved("action_term", "vaco-paper", "projectile") == 0.0
+    assert resolved("action_term", "vaco", "projectile", action_term=0.5) == 0.5
+    assert resolved("action_term", "vaco", str(hopper)) == 0.0
 
 
 def test_locomotion_standardises_states_for_every_algorithm(tmp_path: Path) -> None:

@@ -224,7 +224,8 @@ class VACOConfig(ValueConfig):
         "rescaled per batch so its std is this multiple of the std of the policy's value "
         "Q(s, pi(s)) over the batch, the scale of outer_states=weighted's direct term. The "
         "one-step hypergradient weighs that action term by eta, which leaves it orders below "
-        "the direct state term; 0 (the paper's path) adds nothing (vaco-design.md)",
+        "the direct state term; 0 (the paper's path) adds nothing. The projectile toy "
+        "defaults to 1, a domain default (vaco/data/domains.py, vaco-design.md)",
         0.0,
     )
     meta_use_advantage: bool = doc(

@@ -2,8 +2,9 @@
 
 A dataset's domain is found from its environment id or name (`domain_of`): ``antmaze``,
 ``adroit`` (pen, door, hammer, relocate), ``kitchen``, ``locomotion`` (hopper, halfcheetah,
-walker2d, ant), ``projectile`` (vaco's toy) or ``generic`` for anything else. Every run stores the conventions it used in
-its ``config.yaml`` (``domain``) and ``dataset.json`` (observation order, evaluation env).
+walker2d, ant), ``projectile`` (vaco's toy) or ``generic`` for anything else. Every run
+stores the conventions it used in its ``config.yaml`` (``domain``) and ``dataset.json``
+(observation order, evaluation env).
 
 **Observations.** AntMaze and Kitchen have dict observations in Minari and in
 gymnasium-robotics. vaco flattens them in the domain's ``obs_keys`` order, the same order at
