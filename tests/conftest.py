@@ -8,7 +8,12 @@ Before anything imports NumPy or JAX, this module makes the suite fit the machin
 - XLA's persistent compilation cache is shared by every worker and subprocess of one run
   (a fresh folder, removed at the end), so a program that several tests build, with the
   same shapes, compiles once. The cached program is the compiled program: numbers do not
-  change.
+  change;
+- XLA's CPU backend compiles at LLVM's optimisation level 0 (`FAST_COMPILE`): most tests
+  compile programs to run a few updates, and at level 0 they compile faster (measured on
+  this suite's compile-bound tests: 25-40% less time), to the stored reference numbers
+  (`test_reference`). Run-bound training, where level 0 is the slower, runs in a child
+  process with `default_compile_env()` (the projectile runs of `test_learning`).
 """
 
 from __future__ import annotations
@@ -40,6 +45,17 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     os.environ["JAX_COMPILATION_CACHE_DIR"] = _OWN_CACHE
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+FAST_COMPILE = "--xla_backend_optimization_level=0"
+if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()
+
+
+def default_compile_env() -> dict[str, str]:
+    """This process's environment with XLA's default optimisation level, for a child
+    process whose work is run-bound rather than compile-bound."""
+    flags = os.environ["XLA_FLAGS"].replace(FAST_COMPILE, "").strip()
+    return {**os.environ, "XLA_FLAGS": flags}
+
 
 from pathlib import Path  # noqa: E402
 

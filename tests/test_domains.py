@@ -1,6 +1,6 @@
 """AntMaze, Adroit and Kitchen: datasets recorded here with Minari's DataCollector in the real
 gymnasium-robotics environments, in the layout of Minari's D4RL ports (`vaco.recording.ports`),
-read back, trained on by every algorithm and evaluated in the real environments."""
+read back, trained on (every algorithm in some domain) and evaluated in the real environments."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import pytest
 import yaml
 from conftest import TINY, write_d4rl_file
 
+from vaco.algos import field_names
 from vaco.data import Preprocessing, load_dataset, read_hdf5
 from vaco.data.domains import ANTMAZE_EVAL_MAPS, DOMAINS, domain_of
 from vaco.envs.make import EvalEnv, env_sizes, flatten_observation, make_env
@@ -32,6 +33,17 @@ PORTS = {
 }
 EPISODES, STEPS = 4, 25
 ONE_PER_CLASS = ["bc", "td3", "td3bc", "iql", "cql", "bc-awr", "vaco"]
+SPREAD = {"antmaze": ["bc"], "adroit": ["td3bc", "cql"], "kitchen": ["td3"]}
+"""The algorithms a domain trains besides those its defaults reach (`trained_in`), spread so
+that every one of ONE_PER_CLASS trains in some real environment."""
+
+
+def trained_in(domain: str) -> list[str]:
+    """Every algorithm whose config has a field the domain sets (those combinations are
+    the domain's own), then the domain's share of the rest."""
+    own = set(DOMAINS[domain].algo_defaults)
+    reached = [a for a in ONE_PER_CLASS if own & field_names(a)]
+    return reached + [a for a in SPREAD[domain] if a not in reached]
 
 
 @pytest.fixture(scope="module")
@@ -173,16 +185,22 @@ def test_locomotion_standardises_states_for_every_algorithm(tmp_path: Path) -> N
     ).config.normalize_states
 
 
+def test_every_algorithm_trains_in_some_real_env() -> None:
+    assert sorted({a for d in PORTS for a in trained_in(d)}) == sorted(ONE_PER_CLASS)
+    # the domain defaults reach IQL everywhere, and VACO through AntMaze's expectile
+    assert {"iql", "bc-awr"} <= set(trained_in("kitchen")) and "vaco" in trained_in("antmaze")
+
+
 @pytest.mark.parametrize("domain", list(PORTS))
-def test_every_algorithm_trains_and_evaluates_in_the_real_env(
+def test_algorithms_train_and_evaluate_in_the_real_env(
     ports: dict[str, str], domain: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # Kitchen's 280-step evaluation limit (checked above) at the recording's length, so
-    # that seven evaluations stay fast.
+    # that its evaluations stay fast.
     monkeypatch.setitem(
         DOMAINS, "kitchen", dataclasses.replace(DOMAINS["kitchen"], eval_max_steps=STEPS)
     )
-    for algo in ONE_PER_CLASS:
+    for algo in trained_in(domain):
         out = tmp_path / algo
         config = RunConfig(
             algo=algo,

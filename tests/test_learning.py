@@ -6,6 +6,9 @@ benchmarks/projectile.py, with results in benchmarks/results/.
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,11 +32,8 @@ def fraction_of_optimum(run_dir: Path, seed: int) -> float:
     return float(achieved.mean() / projectile.optimal_distance(heights).mean())
 
 
-@pytest.fixture(scope="module")
-def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
-    """Every algorithm on the toy; its tests share one xdist group (see test_report's
-    ``sweep_root``)."""
-    root = tmp_path_factory.mktemp("projectile")
+def train_projectile_runs(root: Path) -> dict[str, list[float]]:
+    """Every algorithm on the toy: each seed's fraction of the optimal distance."""
     fractions = {}
     for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql"):
         seeds = SEEDS if algo in ("bc", "iql", "vaco") else SEEDS[:2]
@@ -50,6 +50,20 @@ def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[
         train(run, root / algo, progress_bar=False)
         fractions[algo] = [fraction_of_optimum(root / algo, s) for s in seeds]
     return fractions
+
+
+@pytest.fixture(scope="module")
+def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
+    """`train_projectile_runs` in a child process at XLA's default optimisation level:
+    these runs are bound by their 2000 updates, not by compiling (see conftest). Its
+    tests share one xdist group (see test_report's ``sweep_root``)."""
+    from conftest import default_compile_env  # not at the top: the child must not set it
+
+    root = tmp_path_factory.mktemp("projectile")
+    out = root / "fractions.json"
+    child = [sys.executable, __file__, str(root), str(out)]
+    subprocess.run(child, env=default_compile_env(), check=True)
+    return json.loads(out.read_text())
 
 
 @pytest.mark.slow
@@ -137,3 +151,8 @@ def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> Non
         {name: round(at_bc[name]["auroc_expert"], 3) for name in ("raw", "local", "weighted", "q")}
     )
     assert at_bc["local"]["auroc_expert"] > 0.9
+
+
+if __name__ == "__main__":  # the projectile_runs fixture's child process: ROOT OUT
+    fractions = train_projectile_runs(Path(sys.argv[1]))
+    Path(sys.argv[2]).write_text(json.dumps(fractions))
