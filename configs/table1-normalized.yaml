@@ -7,6 +7,9 @@
 # already normalised, so its cells would repeat table1-rebuilt's td3bc column exactly.
 # vaco-action adds the first-order advantage of each sample's action to the weighted
 # objective's signal at the same spread as its state term (`action_term`, vaco-design.md).
+# vaco-r100 is vaco-action with weights up to 100 times apart, not 20: at 20, episode mean
+# weights already span a factor 16 (0.20 to 3.2 on walker2d-medium-expert), where IQL's
+# exp(3 A) weights, clipped at 100, can single out fewer rows.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -21,6 +24,9 @@ algos:
   - iql
   - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
   - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0}}
+  - label: vaco-r100
+    algo: vaco
+    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized
