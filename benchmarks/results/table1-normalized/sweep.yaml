@@ -24,6 +24,12 @@ algos:
   options:
     outer_states: weighted
     action_term: 1.0
+- label: vaco-r100
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    weight_ratio: 100.0
 seeds:
 - 0
 - 1
