@@ -17,7 +17,7 @@ import yaml
 
 from vaco.checkpoint import PROGRESS_KEY, read_progress
 from vaco.errors import VacoError
-from vaco.sweep import SweepConfig, run_sweep
+from vaco.sweep import SweepConfig, live_worker, prepare_cell, run_sweep
 
 GRID: dict[str, Any] = {
     "name": "tiny",
@@ -81,6 +81,29 @@ def test_sweep_with_a_killed_worker_equals_a_clean_sweep(tmp_path: Path) -> None
     # a second start finds every cell finished
     again = run_sweep(SweepConfig.from_dict(GRID), clean_root, progress_bar=False, log=print)
     assert again["done"] == [] and again["failed"] == {}
+
+
+@pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs Linux's /proc")
+def test_a_cell_another_sweeps_worker_is_running_is_left_to_it(tmp_path: Path) -> None:
+    sweep = SweepConfig.from_dict({**GRID, "algos": ["bc"]})
+    (cell,) = sweep.cells()
+    directory = prepare_cell(tmp_path, cell, sweep)
+    (directory / "worker.pid").write_text(f"{os.getpid()}\n")
+    assert live_worker(directory) is None  # a live process, but not a worker on this cell
+    # a process whose command line reads as this cell's worker
+    args = ["-c", "import time; time.sleep(60)", "vaco.worker", "--cell", str(directory)]
+    other = subprocess.Popen([sys.executable, *args])
+    try:
+        (directory / "worker.pid").write_text(f"{other.pid}\n")
+        assert live_worker(directory) == other.pid
+        report = run_sweep(sweep, tmp_path, progress_bar=False, log=print)
+        assert report["done"] == []
+        assert f"worker (pid {other.pid}) is running this cell" in report["failed"][cell.key]
+        assert not (directory / "checkpoint.npz").exists()
+    finally:
+        other.kill()
+        other.wait()
+    assert live_worker(directory) is None  # it ended: the next sweep runs the cell
 
 
 def test_sweep_on_a_local_ray(tmp_path: Path) -> None:

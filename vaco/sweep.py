@@ -15,13 +15,15 @@ Every cell is one seed of one algorithm on one dataset, trained into its own run
 ``OUT/DATASET/LABEL/seedN`` by `run_cell`: one single-threaded process per cell, several
 side by side (one per core by default), or Ray tasks (`run_on_ray`) on a cluster. A finished
 cell (its result.json) is skipped; a cell whose process died resumes from its own
-checkpoint, so a resumed cell's numbers equal an uninterrupted one's. `vaco report OUT`
+checkpoint, so a resumed cell's numbers equal an uninterrupted one's; a cell another
+sweep's worker is running (`live_worker`) is left to it. `vaco report OUT`
 turns the directory into tables and figures.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 import subprocess
 import sys
 import time
@@ -303,6 +305,22 @@ def run_sweep(
     return report
 
 
+def live_worker(directory: Path) -> int | None:
+    """The pid in DIR/worker.pid when that process is alive and is a vaco worker on DIR,
+    another sweep's (two grids given overlapping cells), else None. Linux's /proc says what
+    the process runs; elsewhere this finds none."""
+    try:
+        pid = int((directory / "worker.pid").read_text())
+        proc = Path(f"/proc/{pid}")
+        words = [w.decode(errors="replace") for w in (proc / "cmdline").read_bytes().split(b"\0")]
+        cwd = Path(os.readlink(proc / "cwd"))
+    except (OSError, ValueError):
+        return None
+    target = directory.resolve()
+    on_cell = any(w and (cwd / w).resolve() == target for w in words)
+    return pid if "vaco.worker" in words and on_cell else None
+
+
 def run_locally(
     cells: list[Cell],
     dirs: dict[str, Path],
@@ -325,8 +343,13 @@ def run_locally(
     while queue or running:
         free = [s for s in range(slots) if s not in running]
         while queue and free:
-            slot, cell = free.pop(0), queue.pop(0)
+            cell = queue.pop(0)
             directory = dirs[cell.key]
+            if (other := live_worker(directory)) is not None:
+                busy = f"another sweep's worker (pid {other}) is running this cell; left to it"
+                finished(cell, None, f"{busy}, run the sweep again once it ends", 0.0)
+                continue
+            slot = free.pop(0)
             procs[slot] = start_worker(directory, cores[slot], "--cell")
             write_text(directory / "worker.pid", f"{procs[slot].pid}\n")
             running[slot] = (cell, time.perf_counter())
