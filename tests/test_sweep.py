@@ -91,9 +91,11 @@ def test_a_cell_another_sweeps_worker_is_running_is_left_to_it(tmp_path: Path) -
     (directory / "worker.pid").write_text(f"{os.getpid()}\n")
     assert live_worker(directory) is None  # a live process, but not a worker on this cell
     # a process whose command line reads as this cell's worker
-    args = ["-c", "import time; time.sleep(60)", "vaco.worker", "--cell", str(directory)]
-    other = subprocess.Popen([sys.executable, *args])
+    code = "import time; print('up', flush=True); time.sleep(60)"
+    args = ["-c", code, "vaco.worker", "--cell", str(directory)]
+    other = subprocess.Popen([sys.executable, *args], stdout=subprocess.PIPE, text=True)
     try:
+        assert other.stdout is not None and other.stdout.readline() == "up\n"  # it has exec'd
         (directory / "worker.pid").write_text(f"{other.pid}\n")
         assert live_worker(directory) == other.pid
         report = run_sweep(sweep, tmp_path, progress_bar=False, log=print)
@@ -102,7 +104,7 @@ def test_a_cell_another_sweeps_worker_is_running_is_left_to_it(tmp_path: Path) -
         assert not (directory / "checkpoint.npz").exists()
     finally:
         other.kill()
-        other.wait()
+        other.communicate()  # reaps it and closes its pipe
     assert live_worker(directory) is None  # it ended: the next sweep runs the cell
 
 
