@@ -43,6 +43,8 @@ from vaco.results import RunResult
 
 CELL_FILE = "cell.yaml"
 """A cell's description in its run directory: the sweep, label, dataset, seed and config."""
+WORKER_PID = "worker.pid"
+"""The pid of the worker a local sweep started on the cell (`live_worker` reads it)."""
 SWEEP_FILE = "sweep.yaml"
 """The sweep's config, copied into its output directory."""
 
@@ -310,7 +312,7 @@ def live_worker(directory: Path) -> int | None:
     another sweep's (two grids given overlapping cells), else None. Linux's /proc says what
     the process runs; elsewhere this finds none."""
     try:
-        pid = int((directory / "worker.pid").read_text())
+        pid = int((directory / WORKER_PID).read_text())
         proc = Path(f"/proc/{pid}")
         words = [w.decode(errors="replace") for w in (proc / "cmdline").read_bytes().split(b"\0")]
         cwd = Path(os.readlink(proc / "cwd"))
@@ -346,12 +348,15 @@ def run_locally(
             cell = queue.pop(0)
             directory = dirs[cell.key]
             if (other := live_worker(directory)) is not None:
-                busy = f"another sweep's worker (pid {other}) is running this cell; left to it"
-                finished(cell, None, f"{busy}, run the sweep again once it ends", 0.0)
+                busy = (
+                    f"another sweep's worker (pid {other}) is running this cell; left to it, "
+                    "run the sweep again once it ends"
+                )
+                finished(cell, None, busy, 0.0)
                 continue
             slot = free.pop(0)
             procs[slot] = start_worker(directory, cores[slot], "--cell")
-            write_text(directory / "worker.pid", f"{procs[slot].pid}\n")
+            write_text(directory / WORKER_PID, f"{procs[slot].pid}\n")
             running[slot] = (cell, time.perf_counter())
         for slot, code in exited(procs).items():
             cell, started = running.pop(slot)
