@@ -6,8 +6,9 @@
 The grid's output directory (the config's ``out``, under benchmarks/results/) is tracked by
 git. Before training, every dataset the config names that is missing and is one of the zoo's
 tiers (``datasets/Hopper-v5-medium-expert.hdf5``) is recorded at the zoo's default size, as
-``vaco data record hopper-medium-expert-v5`` records it (the same seed gives the same bytes).
-Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid started on a
+``vaco data record hopper-medium-expert-v5`` records it (the same seed gives the same bytes
+on any x86-64 CPU with AVX2, `vaco.blas`), and a dataset that differs from the one the
+committed cells trained on (their dataset.json) stops the grid before it runs a cell. Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid started on a
 fresh clone skips the committed cells and continues where the last machine stopped. With
 ``--commit``, each cell's small files (``COMMITTED``: the result, config, dataset summary,
 metrics and cell description, never its checkpoint or policies) are committed as soon as the
@@ -19,6 +20,8 @@ from __future__ import annotations
 
 import argparse
 import fnmatch
+import json
+import math
 import re
 import subprocess
 import sys
@@ -60,6 +63,33 @@ def record_missing(sweep: SweepConfig) -> None:
         write_hdf5(dataset, path)
         print(f"recorded {name} in {time.perf_counter() - t0:.0f} s", flush=True)
         print_recorded(path, dataset)
+
+
+SAME_DATA = ("transitions", "episodes", "return_mean")
+"""The summary facts by which a dataset must match the one the committed cells trained on."""
+
+
+def check_same_data(sweep: SweepConfig) -> None:
+    """Stop, with a one-line error, when a dataset differs from the one this grid's committed
+    cells were trained on (their dataset.json): cells on two recordings are not one table. A
+    recording made on another machine can differ (the BLAS kernels, `vaco.blas`)."""
+    from vaco.data import load_dataset
+    from vaco.sweep import dataset_name
+
+    out = Path(sweep.out or "")
+    for entry in sweep.datasets:
+        committed = sorted(out.glob(f"{dataset_name(entry.spec)}/*/seed*/dataset.json"))
+        if not committed or not Path(entry.spec).exists():
+            continue
+        then = json.loads(committed[0].read_text(encoding="utf-8"))["dataset"]
+        now = load_dataset(entry.spec).summary()
+        if any(not math.isclose(now[k], then[k], rel_tol=1e-9) for k in SAME_DATA):
+            shown = ", ".join(f"{k} {now[k]:g} against {then[k]:g}" for k in SAME_DATA)
+            raise VacoError(
+                f"{entry.spec} is not the recording the committed cells under {out} trained on "
+                f"({shown}; {committed[0]}); record it where they were recorded (with the "
+                f"same BLAS kernels, vaco.blas), or move those cells away to start anew"
+            )
 
 
 def commit_cell(cell: Cell, directory: Path, tries: int = 5) -> None:
@@ -124,6 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         if not sweep.out:
             raise VacoError(f"{args.config}: give the grid an `out` folder to commit into")
         record_missing(sweep)
+        check_same_data(sweep)
         report = run_sweep(
             sweep,
             workers=args.workers,

@@ -154,3 +154,77 @@ def test_grid_selects_cells_by_label_and_key_pattern() -> None:
         selection(sweep, "", "Ant-*")
     with pytest.raises(VacoError, match="not in the grid"):
         selection(sweep, "cql", "")
+
+
+def test_grid_stops_on_a_dataset_that_is_not_the_committed_cells_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A grid continued elsewhere trains on the same data or not at all: a dataset whose
+    summary differs from a committed cell's dataset.json stops it with one line, cells unrun."""
+    import yaml
+
+    from benchmarks.grid import check_same_data, main
+    from vaco.data import load_dataset, write_hdf5
+    from vaco.sweep import SweepConfig
+
+    data = tmp_path / "toy.hdf5"
+    write_hdf5(load_dataset("projectile"), data)
+    grid = {"name": "g", "datasets": [str(data)], "algos": ["bc"], "seeds": [0, 1]}
+    grid["out"] = str(tmp_path / "out")
+    config = tmp_path / "g.yaml"
+    config.write_text(yaml.safe_dump(grid))
+    committed = tmp_path / "out" / "toy" / "bc" / "seed0"
+    committed.mkdir(parents=True)
+    summary = load_dataset(str(data)).summary()
+    (committed / "dataset.json").write_text(json.dumps({"dataset": summary}))
+    check_same_data(SweepConfig.load(config))  # the same recording: no complaint
+
+    (committed / "dataset.json").write_text(
+        json.dumps({"dataset": {**summary, "episodes": summary["episodes"] + 13}})
+    )
+    assert main([str(config)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "is not the recording the committed cells" in err
+    assert f"episodes {summary['episodes']} against {summary['episodes'] + 13}" in err
+    assert not (tmp_path / "out" / "toy" / "bc" / "seed1").exists()
+
+
+def test_blas_kernels_are_pinned_before_numpy_loads(monkeypatch: pytest.MonkeyPatch) -> None:
+    """vaco asks OpenBLAS for one kernel family on x86-64 CPUs with AVX2 (vaco.blas), unless
+    the caller chose one, and a recording stores the kernels it ran on."""
+    import os
+    import sys
+
+    from vaco import blas
+
+    monkeypatch.delenv(blas.CORETYPE, raising=False)
+    monkeypatch.setattr(blas.platform, "machine", lambda: "arm64")
+    blas.pin_kernels()
+    assert blas.CORETYPE not in os.environ
+    monkeypatch.setattr(blas.platform, "machine", lambda: "x86_64")
+    monkeypatch.setattr(blas, "has_avx2", lambda: False)
+    blas.pin_kernels()
+    assert blas.CORETYPE not in os.environ
+    monkeypatch.setattr(blas, "has_avx2", lambda: True)
+    blas.pin_kernels()
+    assert os.environ[blas.CORETYPE] == blas.PINNED
+    monkeypatch.setenv(blas.CORETYPE, "SkylakeX")
+    blas.pin_kernels()
+    assert os.environ[blas.CORETYPE] == "SkylakeX"
+
+    monkeypatch.undo()
+    env = {k: v for k, v in os.environ.items() if k != blas.CORETYPE}
+    shown = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import vaco, numpy; from vaco.provenance import recorded_with;"
+            " print(recorded_with()['blas'])",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    if "openblas" in shown and blas.has_avx2():
+        assert shown.endswith(blas.PINNED), shown

@@ -5,7 +5,11 @@ behaviour cloning whose per-sample weights come from a meta-scoring network, tun
 cloned policy maximises a learned Q-function.
 """
 
-from vaco.errors import VacoError
+from vaco.blas import pin_kernels
+
+pin_kernels()  # before NumPy loads: recordings are the same bytes on any x86-64 CPU
+
+from vaco.errors import VacoError  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["VacoError", "__version__"]

@@ -10,6 +10,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from vaco.blas import kernels
+
 
 def commit_id() -> str:
     """The source tree's git commit, with ``-dirty`` for uncommitted changes; else unknown."""
@@ -56,6 +58,12 @@ def simulator_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             continue
     return found
+
+
+def recorded_with() -> dict[str, str]:
+    """What a recording stores of the code that made it: `simulator_versions` and the BLAS
+    kernels its policies ran on (`vaco.blas`; they decide the bytes as much as MuJoCo does)."""
+    return {**simulator_versions(), "blas": kernels()}
 
 
 def stamp() -> dict[str, str]:

@@ -28,7 +28,7 @@ from vaco.envs.dmc import PixelEnv, parse_task
 from vaco.errors import VacoError
 from vaco.evaluate import one_blas_thread
 from vaco.export import NumpyPolicy
-from vaco.provenance import simulator_versions
+from vaco.provenance import recorded_with
 from vaco.recording import zoo
 from vaco.recording.sac import train_sac
 from vaco.seeding import Stream, reset_seed
@@ -112,7 +112,7 @@ def write_pixel_tier(
         "tier": tier,
         "seed": seed,
         "eval_env": pixel_eval_env(task, size, max_steps),
-        "recorded_with": simulator_versions(),
+        "recorded_with": recorded_with(),
         **(extra or {}),
     }
     write_vd4rl_hdf5(rows, folder / "0.hdf5", recorded)

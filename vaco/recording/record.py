@@ -29,7 +29,7 @@ from vaco.envs.make import env_sizes, make_env
 from vaco.errors import VacoError
 from vaco.evaluate import evaluate, one_blas_thread
 from vaco.export import NumpyPolicy
-from vaco.provenance import simulator_versions
+from vaco.provenance import recorded_with
 from vaco.seeding import Stream, generator, reset_seed
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -121,7 +121,7 @@ def recorded_info(
         ref_max_score=ref_max,
         tier=tier,
         source="vaco",
-        extra={**extra, "recorded_with": simulator_versions()},
+        extra={**extra, "recorded_with": recorded_with()},
     )
 
 
