@@ -4,16 +4,17 @@
         [--workers 1] [--commit]
 
 The grid's output directory (the config's ``out``, under benchmarks/results/) is tracked by
-git. Before training, every dataset the config names that is missing and is one of the zoo's
-tiers (``datasets/Hopper-v5-medium-expert.hdf5``) is recorded at the zoo's default size, as
-``vaco data record hopper-medium-expert-v5`` records it (the same seed gives the same bytes
-on any x86-64 CPU with AVX2, `vaco.blas`), and a dataset that differs from the one the
-committed cells trained on (their dataset.json) stops the grid before it runs a cell. Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid started on a
-fresh clone skips the committed cells and continues where the last machine stopped. With
-``--commit``, each cell's small files (``COMMITTED``: the result, config, dataset summary,
-metrics and cell description, never its checkpoint or policies) are committed as soon as the
-cell finishes, one commit per cell, and only those paths, so other work in the tree is left
-alone. ``vaco report OUT`` renders whatever has finished.
+git. Before training, every dataset the selected cells train on that is missing and is one
+of the zoo's tiers (``datasets/Hopper-v5-medium-expert.hdf5``) is recorded at the zoo's
+default size, as ``vaco data record hopper-medium-expert-v5`` records it (the same seed
+gives the same bytes on any x86-64 CPU with AVX2, `vaco.blas`), and a dataset that differs
+from the one the committed cells trained on (their dataset.json) stops the grid before it
+runs a cell. Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid
+started on a fresh clone skips the committed cells and continues where the last machine
+stopped. With ``--commit``, each cell's small files (``COMMITTED``: the result, config,
+dataset summary, metrics and cell description, never its checkpoint or policies) are
+committed as soon as the cell finishes, one commit per cell, and only those paths, so other
+work in the tree is left alone. ``vaco report OUT`` renders whatever has finished.
 """
 
 from __future__ import annotations
@@ -44,14 +45,21 @@ def zoo_name(path: Path) -> str | None:
     return None if match is None else f"{match['env'].lower()}-{match['tier']}-v{match['v']}"
 
 
-def record_missing(sweep: SweepConfig) -> None:
-    """Record each missing dataset of ``sweep`` that names a zoo tier (ENV-vN-TIER.hdf5)."""
+def used_datasets(sweep: SweepConfig, select: Callable[[Cell], bool] | None) -> list[str]:
+    """The datasets of ``sweep`` that some selected cell trains on, in the config's order."""
+    used = {c.dataset for c in sweep.cells() if select is None or select(c)}
+    return [entry.spec for entry in sweep.datasets if entry.spec in used]
+
+
+def record_missing(sweep: SweepConfig, select: Callable[[Cell], bool] | None = None) -> None:
+    """Record each missing dataset of the selected cells that names a zoo tier
+    (ENV-vN-TIER.hdf5)."""
     from vaco.cli import print_recorded
     from vaco.data import write_hdf5
     from vaco.recording import zoo
 
-    for entry in sweep.datasets:
-        path = Path(entry.spec)
+    for spec in used_datasets(sweep, select):
+        path = Path(spec)
         name = zoo_name(path)
         if path.exists() or name is None:
             continue
@@ -69,7 +77,7 @@ SAME_DATA = ("transitions", "episodes", "return_mean")
 """The summary facts by which a dataset must match the one the committed cells trained on."""
 
 
-def check_same_data(sweep: SweepConfig) -> None:
+def check_same_data(sweep: SweepConfig, select: Callable[[Cell], bool] | None = None) -> None:
     """Stop, with a one-line error, when a dataset differs from the one this grid's committed
     cells were trained on (their dataset.json): cells on two recordings are not one table. A
     recording made on another machine can differ (the BLAS kernels, `vaco.blas`)."""
@@ -77,16 +85,16 @@ def check_same_data(sweep: SweepConfig) -> None:
     from vaco.sweep import dataset_name
 
     out = Path(sweep.out or "")
-    for entry in sweep.datasets:
-        committed = sorted(out.glob(f"{dataset_name(entry.spec)}/*/seed*/dataset.json"))
-        if not committed or not Path(entry.spec).exists():
+    for spec in used_datasets(sweep, select):
+        committed = sorted(out.glob(f"{dataset_name(spec)}/*/seed*/dataset.json"))
+        if not committed or not Path(spec).exists():
             continue
         then = json.loads(committed[0].read_text(encoding="utf-8"))["dataset"]
-        now = load_dataset(entry.spec).summary()
+        now = load_dataset(spec).summary()
         if any(not math.isclose(now[k], then[k], rel_tol=1e-9) for k in SAME_DATA):
             shown = ", ".join(f"{k} {now[k]:g} against {then[k]:g}" for k in SAME_DATA)
             raise VacoError(
-                f"{entry.spec} is not the recording the committed cells under {out} trained on "
+                f"{spec} is not the recording the committed cells under {out} trained on "
                 f"({shown}; {committed[0]}); record it where they were recorded (with the "
                 f"same BLAS kernels, vaco.blas), or move those cells away to start anew"
             )
@@ -153,8 +161,8 @@ def main(argv: list[str] | None = None) -> int:
         select = selection(sweep, args.labels, args.cells)
         if not sweep.out:
             raise VacoError(f"{args.config}: give the grid an `out` folder to commit into")
-        record_missing(sweep)
-        check_same_data(sweep)
+        record_missing(sweep, select)
+        check_same_data(sweep, select)
         report = run_sweep(
             sweep,
             workers=args.workers,

@@ -131,7 +131,7 @@ def test_grid_commits_a_finished_cell_and_nothing_else(
 
 
 def test_grid_selects_cells_by_label_and_key_pattern() -> None:
-    from benchmarks.grid import selection
+    from benchmarks.grid import selection, used_datasets
     from vaco.errors import VacoError
     from vaco.sweep import SweepConfig
 
@@ -150,6 +150,9 @@ def test_grid_selects_cells_by_label_and_key_pattern() -> None:
         "Hopper-v5-medium-expert/bc/seed1",
         "Hopper-v5-medium-expert/bc/seed2",
     ]
+    # only the selected cells' datasets are recorded and checked
+    assert used_datasets(sweep, keep) == ["d/Hopper-v5-medium-expert.hdf5"]
+    assert len(used_datasets(sweep, None)) == 2
     with pytest.raises(VacoError, match="matches no cell"):
         selection(sweep, "", "Ant-*")
     with pytest.raises(VacoError, match="not in the grid"):
