@@ -10,6 +10,11 @@
 # vaco-r100 is vaco-action with weights up to 100 times apart, not 20: at 20, episode mean
 # weights already span a factor 16 (0.20 to 3.2 on walker2d-medium-expert), where IQL's
 # exp(3 A) weights, clipped at 100, can single out fewer rows.
+# The -cos columns decay the policy's learning rate on a cosine to 0 over its phase
+# (`policy_lr_schedule`), as the official IQL code, on which the paper built VACO, does for
+# its actor: vaco-action's weakest cells fell from their curve's level at the last evaluation
+# (hopper-me seed 0: 92-104 at 60k-90k, 52.7 at 100k). bc-cos and iql-cos give the baselines
+# the same schedule, so a gain can be told from the schedule's own.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -27,6 +32,11 @@ algos:
   - label: vaco-r100
     algo: vaco
     options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0}
+  - label: vaco-cos
+    algo: vaco
+    options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: cosine}
+  - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
+  - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized

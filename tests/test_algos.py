@@ -431,3 +431,43 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     assert not same(every[2], every[3])
     once, twice = meta_after({}, 1), meta_after({"meta_steps": 2}, 1)
     assert not same(once[1], twice[1])
+
+
+@pytest.mark.parametrize("name", ["bc", "iql", "vaco", "bc-awr"])
+def test_cosine_policy_lr_falls_to_zero_over_the_policy_phase(name: str) -> None:
+    """policy_lr_schedule=cosine: the first policy step equals the constant rate's, the step
+    half-way is half as long, and after the phase's last step the policy no longer moves."""
+    from vaco.algos.bc import cosine_factor
+
+    factors = [float(cosine_factor(jnp.asarray(t), 8)) for t in (0, 4, 8, 12)]
+    np.testing.assert_allclose(factors, [1, 0.5, 0, 0], atol=1e-6)
+    tiny = {"hidden": 16, "batch_size": 8}
+    constant = make_algorithm(name, 3, 2, tiny)
+    cosine = make_algorithm(name, 3, 2, {**tiny, "policy_lr_schedule": "cosine"})
+    obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
+    batch = Batch(obs, jnp.tanh(obs[:, :2]), obs[:, 2], obs, jnp.zeros(8))
+    key = jax.random.PRNGKey(2)
+    total = 8
+    policy_update = jax.jit([p for p in cosine.phases(total) if p.evaluates][-1].update)
+    plain_update = jax.jit([p for p in constant.phases(total) if p.evaluates][-1].update)
+    state = cosine.init(jax.random.PRNGKey(0))
+
+    def step(params: object, after: object) -> float:
+        moved = jax.tree_util.tree_map(lambda a, b: jnp.sum((a - b) ** 2), params, after)
+        return float(sum(jax.tree_util.tree_leaves(moved))) ** 0.5
+
+    first, _ = policy_update(state, batch, key)
+    plain, _ = plain_update(state, batch, key)
+    for a, b in zip(
+        jax.tree_util.tree_leaves(first.policy.params),
+        jax.tree_util.tree_leaves(plain.policy.params),
+        strict=True,
+    ):
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-9)
+    lengths = []
+    for _ in range(total + 1):
+        after, _ = policy_update(state, batch, key)
+        lengths.append(step(state.policy.params, after.policy.params))
+        state = after
+    assert lengths[0] > 0 and lengths[total] == 0.0, lengths
+    assert lengths[total // 2] < 0.75 * lengths[0], lengths

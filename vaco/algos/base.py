@@ -65,8 +65,13 @@ def init_net(opt: optax.GradientTransformation, params: Any) -> Net:
     return Net(params, opt.init(params))
 
 
-def apply_grads(opt: optax.GradientTransformation, net: Net, grads: Any) -> Net:
+def apply_grads(
+    opt: optax.GradientTransformation, net: Net, grads: Any, scale: jax.Array | None = None
+) -> Net:
+    """One optimiser step; ``scale`` multiplies the step (a learning-rate schedule's share)."""
     updates, opt_state = opt.update(grads, net.opt_state, net.params)
+    if scale is not None:
+        updates = jax.tree_util.tree_map(lambda u: scale * u, updates)
     return Net(optax.apply_updates(net.params, updates), opt_state)
 
 

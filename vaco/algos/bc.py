@@ -7,10 +7,12 @@ BC-style policy extraction in vaco.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import optax
 
 from vaco.algos.base import (
     CommonConfig,
@@ -42,31 +44,54 @@ def weighted_bc_loss(pred: jax.Array, actions: jax.Array, weights: jax.Array) ->
     return jnp.mean(weights * per_sample_bc_losses(pred, actions))
 
 
+def cosine_factor(done: jax.Array, total: int) -> jax.Array:
+    """The learning rate's share after ``done`` of ``total`` steps on a cosine to 0
+    (``optax.cosine_decay_schedule``'s curve): 1 at the start, 0 from ``total`` on."""
+    progress = jnp.minimum(done / max(total, 1), 1.0)
+    return 0.5 * (1.0 + jnp.cos(jnp.pi * progress))
+
+
 class PolicyPart:
     """A deterministic tanh policy with its optimiser, on the policy's `Net`; ``dropout``
-    applies to its training steps only."""
+    applies to its training steps only. With ``policy_lr_schedule="cosine"`` each step's
+    update is scaled by `cosine_factor` of the policy's Adam steps so far over ``total``, the
+    length of the phase that trains it (its callers' `phases` pass it)."""
 
     def __init__(
-        self, cfg: CommonConfig, act_dim: int, lr: float | None = None, dropout: float = 0.0
+        self,
+        cfg: CommonConfig,
+        act_dim: int,
+        lr: float | None = None,
+        dropout: float = 0.0,
+        schedule: str = "constant",
     ) -> None:
         if not 0.0 <= dropout < 1.0:
             raise VacoError(f"policy_dropout must be in [0, 1) (got {dropout})")
-        self.dropout = dropout
+        self.dropout, self.schedule = dropout, schedule
         self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim, dropout)
         self.opt = make_optimizer(cfg.lr if lr is None else lr, cfg.adam_eps, cfg.weight_decay)
 
     def init(self, key: jax.Array, obs_dim: int) -> Net:
         return init_net(self.opt, self.net.init(key, jnp.zeros((1, obs_dim))))
 
-    def step_with_grads(self, policy: Net, grads: object) -> Net:
-        """One Adam step from an already computed policy gradient."""
-        return apply_grads(self.opt, policy, grads)
+    def step_with_grads(self, policy: Net, grads: object, total: int | None = None) -> Net:
+        """One Adam step from an already computed policy gradient, at the schedule's rate
+        after the policy's steps so far (``total``: the phase's length; None: constant)."""
+        if self.schedule == "constant" or total is None:
+            return apply_grads(self.opt, policy, grads)
+        done = optax.tree_utils.tree_get(policy.opt_state, "count")
+        return apply_grads(self.opt, policy, grads, cosine_factor(done, total))
 
     def weighted_step(
-        self, policy: Net, batch: Batch, weights: jax.Array, key: jax.Array | None = None
+        self,
+        policy: Net,
+        batch: Batch,
+        weights: jax.Array,
+        key: jax.Array | None = None,
+        total: int | None = None,
     ) -> tuple[Net, Metrics]:
         """One Adam step on Eq. 5 with fixed weights (Eq. 7); ``key`` draws the dropout
-        masks when the policy has dropout."""
+        masks when the policy has dropout; ``total`` as in `step_with_grads`."""
         if self.dropout > 0.0 and key is None:
             raise VacoError("a policy with dropout needs a key for its training step")
 
@@ -78,7 +103,7 @@ class PolicyPart:
             return weighted_bc_loss(pred, batch.actions, weights)
 
         value, grads = jax.value_and_grad(loss)(policy.params)
-        return self.step_with_grads(policy, grads), {"weighted_bc_loss": value}
+        return self.step_with_grads(policy, grads, total), {"weighted_bc_loss": value}
 
 
 class BCState(NamedTuple):
@@ -90,15 +115,17 @@ class BC:
 
     def __init__(self, config: BCConfig, obs_dim: int, act_dim: int) -> None:
         self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
-        self.policy = PolicyPart(config, act_dim)
+        self.policy = PolicyPart(config, act_dim, schedule=config.policy_lr_schedule)
 
     def init(self, key: jax.Array) -> BCState:
         return BCState(self.policy.init(key, self.obs_dim))
 
-    def update(self, state: BCState, batch: Batch, key: jax.Array) -> tuple[BCState, Metrics]:
+    def update(
+        self, state: BCState, batch: Batch, key: jax.Array, total: int | None = None
+    ) -> tuple[BCState, Metrics]:
         del key
         ones = jnp.ones(batch.rewards.shape)
-        policy, metrics = self.policy.weighted_step(state.policy, batch, ones)
+        policy, metrics = self.policy.weighted_step(state.policy, batch, ones, total=total)
         return BCState(policy), {"bc_loss": metrics["weighted_bc_loss"]}
 
     def representation_loss(self, state: BCState, batch: Batch) -> jax.Array:
@@ -108,7 +135,7 @@ class BC:
         )
 
     def phases(self, steps: int) -> list[Phase[BCState]]:
-        return [Phase("train", steps, self.update)]
+        return [Phase("train", steps, partial(self.update, total=steps))]
 
     def act(self, state: BCState, obs: jax.Array) -> jax.Array:
         return self.policy.net.apply(state.policy.params, obs)

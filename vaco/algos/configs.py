@@ -63,7 +63,20 @@ class CommonConfig:
 
 
 @dataclass(frozen=True)
-class BCConfig(CommonConfig):
+class PolicyConfig(CommonConfig):
+    """Fields of the BC-style policy (`vaco.algos.bc.PolicyPart`) that BC, IQL, VACO and the
+    weighted BC baselines share."""
+
+    policy_lr_schedule: Literal["constant", "cosine"] = doc(
+        "the policy's learning rate over its training phase: constant, or cosine to 0 (the "
+        "actor schedule of the official IQL code, on which the paper built VACO, and of CORL's "
+        "IQL)",
+        "constant",
+    )
+
+
+@dataclass(frozen=True)
+class BCConfig(PolicyConfig):
     """Behaviour cloning, Eq. 4: ``min_phi mean ||pi_phi(s) - a||^2``."""
 
 
@@ -86,7 +99,7 @@ class TD3BCConfig(TD3Config):
 
 
 @dataclass(frozen=True)
-class ValueConfig(CommonConfig):
+class ValueConfig(PolicyConfig):
     """Fields of IQL's value learning."""
 
     expectile: float = doc("expectile tau of the V regression (0.9 is IQL's AntMaze choice)", 0.7)

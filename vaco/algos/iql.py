@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any, NamedTuple
 
 import jax
@@ -52,7 +53,9 @@ class ValueAndPolicy:
     ) -> None:
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.value = make_value(config)
-        self.policy = PolicyPart(config, act_dim, dropout=policy_dropout)
+        self.policy = PolicyPart(
+            config, act_dim, dropout=policy_dropout, schedule=config.policy_lr_schedule
+        )
 
     def init_iql_state(self, key: jax.Array) -> IQLState:
         kv, kp = jax.random.split(key)
@@ -88,12 +91,14 @@ class IQL(ValueAndPolicy):
     def init(self, key: jax.Array) -> IQLState:
         return self.init_iql_state(key)
 
-    def update(self, state: IQLState, batch: Batch, key: jax.Array) -> tuple[IQLState, Metrics]:
+    def update(
+        self, state: IQLState, batch: Batch, key: jax.Array, total: int | None = None
+    ) -> tuple[IQLState, Metrics]:
         critic, value_metrics, advantage = self.value.update_with_advantage(state.critic, batch)
         weights = awr_weights(advantage, self.config.beta, self.config.max_weight)
-        policy, policy_metrics = self.policy.weighted_step(state.policy, batch, weights, key)
+        policy, policy_metrics = self.policy.weighted_step(state.policy, batch, weights, key, total)
         metrics = {**value_metrics, **policy_metrics, "weight_mean": jnp.mean(weights)}
         return IQLState(critic, policy), metrics
 
     def phases(self, steps: int) -> list[Phase[IQLState]]:
-        return [Phase("train", steps, self.update)]
+        return [Phase("train", steps, partial(self.update, total=steps))]

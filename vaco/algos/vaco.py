@@ -391,7 +391,7 @@ class VACO(ValueAndPolicy):
         # phi_{t-1}. Outer loop (Eq. 9): the hypergradient was taken at the same phi_{t-1}, the
         # starting point Eq. 8 differentiates from.
         policy_params = state.policy.params
-        policy = self.policy.step_with_grads(state.policy, inner.grads)
+        policy = self.policy.step_with_grads(state.policy, inner.grads, total)
         meta = apply_grads(self.meta_opt, state.meta, grad_alpha)
         for _ in range(cfg.meta_steps - 1):
             _, grad_more, _ = hypergradient(problem, meta.params, policy_params)

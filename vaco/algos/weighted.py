@@ -12,6 +12,8 @@ Eq. 5 with fixed heuristic weights instead of a learned meta network:
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 
@@ -47,11 +49,11 @@ class WeightedBC(ValueAndPolicy):
         return awr_weights(q - v, self.config.beta, self.config.max_weight)
 
     def policy_update(
-        self, state: IQLState, batch: Batch, key: jax.Array
+        self, state: IQLState, batch: Batch, key: jax.Array, total: int | None = None
     ) -> tuple[IQLState, Metrics]:
         del key
         weights = self.weights(state, batch)
-        policy, metrics = self.policy.weighted_step(state.policy, batch, weights)
+        policy, metrics = self.policy.weighted_step(state.policy, batch, weights, total=total)
         spread = {"weight_mean": jnp.mean(weights), "weight_std": jnp.std(weights)}
         return state._replace(policy=policy), {**metrics, **spread}
 
@@ -59,5 +61,5 @@ class WeightedBC(ValueAndPolicy):
         k1 = self.config.value_steps or steps
         return [
             Phase("value", k1, self.value_update, evaluates=False),
-            Phase("policy", steps, self.policy_update),
+            Phase("policy", steps, partial(self.policy_update, total=steps)),
         ]
