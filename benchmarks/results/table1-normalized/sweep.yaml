@@ -30,6 +30,20 @@ algos:
     outer_states: weighted
     action_term: 1.0
     weight_ratio: 100.0
+- label: vaco-cos
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    policy_lr_schedule: cosine
+- label: iql-cos
+  algo: iql
+  options:
+    policy_lr_schedule: cosine
+- label: bc-cos
+  algo: bc
+  options:
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
