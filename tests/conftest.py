@@ -13,7 +13,11 @@ Before anything imports NumPy or JAX, this module makes the suite fit the machin
   compile programs to run a few updates, and at level 0 they compile faster (measured on
   this suite's compile-bound tests: 25-40% less time), to the stored reference numbers
   (`test_reference`). Run-bound training, where level 0 is the slower, runs in a child
-  process with `default_compile_env()` (the projectile runs of `test_learning`).
+  process with `default_compile_env()` (the projectile runs of `test_learning`);
+- OpenBLAS gets the kernels `vaco` asks for before NumPy loads (`vaco.blas`), so a run in
+  this process and one in a `vaco` subprocess compute NumPy's side (evaluation, the
+  calibration metrics) alike: with the CPU's own AVX-512 kernels here and Haswell's in the
+  subprocess, the resume test's metrics differed in their last bits.
 """
 
 from __future__ import annotations
@@ -48,6 +52,11 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
 FAST_COMPILE = "--xla_backend_optimization_level=0"
 if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()
+
+
+from vaco.blas import pin_kernels  # noqa: E402
+
+pin_kernels()  # as `vaco` does before NumPy loads, so in-process runs match the CLI's
 
 
 def default_compile_env() -> dict[str, str]:
