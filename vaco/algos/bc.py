@@ -15,7 +15,6 @@ import jax.numpy as jnp
 import optax
 
 from vaco.algos.base import (
-    CommonConfig,
     Metrics,
     Net,
     Phase,
@@ -23,7 +22,7 @@ from vaco.algos.base import (
     init_net,
     make_optimizer,
 )
-from vaco.algos.configs import BCConfig
+from vaco.algos.configs import BCConfig, PolicyConfig
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import Policy, hidden_sizes
@@ -58,16 +57,11 @@ class PolicyPart:
     length of the phase that trains it (its callers' `phases` pass it)."""
 
     def __init__(
-        self,
-        cfg: CommonConfig,
-        act_dim: int,
-        lr: float | None = None,
-        dropout: float = 0.0,
-        schedule: str = "constant",
+        self, cfg: PolicyConfig, act_dim: int, lr: float | None = None, dropout: float = 0.0
     ) -> None:
         if not 0.0 <= dropout < 1.0:
             raise VacoError(f"policy_dropout must be in [0, 1) (got {dropout})")
-        self.dropout, self.schedule = dropout, schedule
+        self.dropout, self.schedule = dropout, cfg.policy_lr_schedule
         self.net = Policy(hidden_sizes(cfg.hidden, cfg.n_layers), act_dim, dropout)
         self.opt = make_optimizer(cfg.lr if lr is None else lr, cfg.adam_eps, cfg.weight_decay)
 
@@ -115,7 +109,7 @@ class BC:
 
     def __init__(self, config: BCConfig, obs_dim: int, act_dim: int) -> None:
         self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
-        self.policy = PolicyPart(config, act_dim, schedule=config.policy_lr_schedule)
+        self.policy = PolicyPart(config, act_dim)
 
     def init(self, key: jax.Array) -> BCState:
         return BCState(self.policy.init(key, self.obs_dim))

@@ -53,9 +53,7 @@ class ValueAndPolicy:
     ) -> None:
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.value = make_value(config)
-        self.policy = PolicyPart(
-            config, act_dim, dropout=policy_dropout, schedule=config.policy_lr_schedule
-        )
+        self.policy = PolicyPart(config, act_dim, dropout=policy_dropout)
 
     def init_iql_state(self, key: jax.Array) -> IQLState:
         kv, kp = jax.random.split(key)
