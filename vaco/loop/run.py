@@ -258,9 +258,12 @@ class Run:
         return self
 
     def initial_carry(self) -> Carry:
+        """Each seed's initial state, made by one compiled program: run op by op, a
+        network's initialisation compiled each of its few dozen operations apart (17 of
+        BC's 41 s on the projectile toy, the others being its 2000 updates and evaluation)."""
         keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
         split = jax.vmap(jax.random.split)(keys)
-        return Carry(jax.vmap(self.algo.init)(split[:, 0]), split[:, 1])
+        return Carry(jax.jit(jax.vmap(self.algo.init))(split[:, 0]), split[:, 1])
 
     def phases(self) -> list[Phase[Any]]:
         return list(self.algo.phases(self.run.steps))
