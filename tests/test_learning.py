@@ -32,38 +32,45 @@ def fraction_of_optimum(run_dir: Path, seed: int) -> float:
     return float(achieved.mean() / projectile.optimal_distance(heights).mean())
 
 
-def train_projectile_runs(root: Path) -> dict[str, list[float]]:
-    """Every algorithm on the toy: each seed's fraction of the optimal distance."""
-    fractions = {}
-    for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql"):
-        seeds = SEEDS if algo in ("bc", "iql", "vaco") else SEEDS[:2]
-        run = RunConfig(
-            algo=algo,
-            seeds=seeds,
-            steps=2000,
-            chunk=1000,
-            eval_episodes=100,
-            # CQL: 4 sampled actions per state for its penalty, not 10 (most of its cost)
-            options={**SMALL, **({"n_layers": 3, "n_actions": 4} if algo == "cql" else {})},
-            tensorboard=False,
-        )
-        train(run, root / algo, progress_bar=False)
-        fractions[algo] = [fraction_of_optimum(root / algo, s) for s in seeds]
-    return fractions
+def train_in_child(runs: dict[str, RunConfig], root: Path) -> None:
+    """Train each run into ``root/NAME``, one after another, in a child process at XLA's
+    default optimisation level: these runs are bound by their thousands of updates, not by
+    compiling, and level 0 runs them slower (see conftest; measured on the meta-weights run:
+    82 s of CPU at level 0, 61 s at the default)."""
+    from conftest import default_compile_env  # not at the top: the child must not set it
+
+    root.mkdir(parents=True, exist_ok=True)
+    spec = root / "runs.json"
+    spec.write_text(json.dumps({name: run.to_dict() for name, run in runs.items()}))
+    subprocess.run([sys.executable, __file__, str(spec)], env=default_compile_env(), check=True)
+
+
+def projectile_run(algo: str) -> RunConfig:
+    # the Q-maximising baselines train one seed: their margin over BC's best seed is 0.015
+    # or more at every seed measured, and they are most of this fixture's cost
+    seeds = SEEDS if algo in ("bc", "iql", "vaco") else SEEDS[:1]
+    return RunConfig(
+        algo=algo,
+        seeds=seeds,
+        steps=2000,
+        chunk=1000,
+        eval_episodes=100,
+        # CQL: 4 sampled actions per state for its penalty, not 10 (most of its cost)
+        options={**SMALL, **({"n_layers": 3, "n_actions": 4} if algo == "cql" else {})},
+        tensorboard=False,
+    )
 
 
 @pytest.fixture(scope="module")
 def projectile_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[float]]:
-    """`train_projectile_runs` in a child process at XLA's default optimisation level:
-    these runs are bound by their 2000 updates, not by compiling (see conftest). Its
-    tests share one xdist group (see test_report's ``sweep_root``)."""
-    from conftest import default_compile_env  # not at the top: the child must not set it
-
+    """Every algorithm on the toy: each seed's fraction of the optimal distance. Its tests
+    share one xdist group (see test_report's ``sweep_root``)."""
     root = tmp_path_factory.mktemp("projectile")
-    out = root / "fractions.json"
-    child = [sys.executable, __file__, str(root), str(out)]
-    subprocess.run(child, env=default_compile_env(), check=True)
-    return json.loads(out.read_text())
+    runs = {algo: projectile_run(algo) for algo in ("bc", "iql", "vaco", "td3", "td3bc", "cql")}
+    train_in_child(runs, root)
+    return {
+        algo: [fraction_of_optimum(root / algo, s) for s in run.seeds] for algo, run in runs.items()
+    }
 
 
 @pytest.mark.slow
@@ -106,7 +113,7 @@ def test_meta_weights_stay_spread_and_rank_expert_data_higher(tmp_path: Path) ->
         options=dict(SMALL),
         tensorboard=False,
     )
-    train(run, tmp_path / "me", progress_bar=False)
+    train_in_child({"me": run}, tmp_path)
     data = load_dataset("projectile-medium-expert")
     quality = data.rewards / projectile.optimal_distance(data.observations[:, 0])
     expert = np.tile([True, True, False, False], data.n_transitions // 4)
@@ -133,8 +140,8 @@ def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> Non
     steps, where the paper's raw signal gave 0.60)."""
     from benchmarks.signal_study import study
 
-    for algo in ("iql", "bc"):
-        run = RunConfig(
+    runs = {
+        algo: RunConfig(
             algo=algo,
             dataset="projectile-medium-expert",
             seeds=(0,),
@@ -144,7 +151,9 @@ def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> Non
             options=dict(SMALL),
             tensorboard=False,
         )
-        train(run, tmp_path / algo, progress_bar=False)
+        for algo in ("iql", "bc")
+    }
+    train_in_child(runs, tmp_path)
     result = study(str(tmp_path / "iql"), str(tmp_path / "bc"), batches=7)
     at_bc = result["at_policy"]["bc"]
     print(
@@ -153,6 +162,7 @@ def test_local_hypergradient_signal_ranks_the_expert_half(tmp_path: Path) -> Non
     assert at_bc["local"]["auroc_expert"] > 0.9
 
 
-if __name__ == "__main__":  # the projectile_runs fixture's child process: ROOT OUT
-    fractions = train_projectile_runs(Path(sys.argv[1]))
-    Path(sys.argv[2]).write_text(json.dumps(fractions))
+if __name__ == "__main__":  # train_in_child's child process: RUNS_JSON
+    spec = Path(sys.argv[1])
+    for name, stored in json.loads(spec.read_text()).items():
+        train(RunConfig.from_dict(stored), spec.parent / name, progress_bar=False)
