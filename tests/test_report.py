@@ -168,6 +168,24 @@ def test_tier_shares_and_weight_by_step_by_hand() -> None:
 
 
 @pytest.mark.xdist_group("sweep_root")
+def test_within_episode_pearson_effective_share_and_iql_weights_by_hand() -> None:
+    from vaco.analysis.scoring import effective_share, iql_weights, within_episode_pearson
+
+    episode = np.array([0, 0, 0, 1, 1, 1])
+    x = np.array([1.0, 2, 3, 10, 11, 12])
+    # across episodes y falls as x rises; inside each it rises with x
+    y = np.array([5.0, 6, 7, 0, 1, 2])
+    assert np.corrcoef(x, y)[0, 1] < 0
+    assert within_episode_pearson(x, y, episode) == pytest.approx(1.0)
+    # inside the first episode with x, against it in the second: no relation in all
+    assert within_episode_pearson(x, np.array([0.0, 1, 2, 5, 4, 3]), episode) == pytest.approx(0)
+    assert effective_share(np.ones(4)) == pytest.approx(1.0)
+    assert effective_share(np.array([1.0, 0, 0, 0])) == pytest.approx(0.25)
+    assert effective_share(np.array([2.0, 1, 1])) == pytest.approx(16 / 18)
+    # IQL's defaults: beta 3, clip 100
+    assert iql_weights(np.array([0.0, 1, 10])) == pytest.approx([1, np.exp(3), 100], rel=1e-6)
+
+
 def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Path) -> None:
     from vaco.data import load_dataset, write_hdf5
 
@@ -206,6 +224,10 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
         "meta_weight",
         "iql_advantage",
     }
+    assert set(result["effective_share"]) == {"meta_weight", "iql_weight"}
+    assert 0 < result["effective_share"]["meta_weight"] <= 1
+    # the toy's episodes are single launches: inside an episode there is nothing to order
+    assert np.isnan(result["pearson_advantage_within_episode"])
 
 
 @pytest.mark.xdist_group("sweep_root")

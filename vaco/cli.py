@@ -328,7 +328,9 @@ class Info:
 @dataclass
 class Score:
     """Rank a dataset's episodes by a VACO run's meta weights, beside its IQL critic's
-    advantage; with known tiers, how well each separates them (AUROC, Pearson with return)."""
+    advantage; with known tiers, how well each separates them (AUROC, Pearson with return);
+    how concentrated the weights are (beside IQL's exp(beta A)), and whether they order the
+    rows inside each episode as the advantage does."""
 
     run: tyro.conf.Positional[str]
     """A VACO run directory."""
@@ -358,6 +360,13 @@ class Score:
         print(f"{'':<28}{'meta weight':>14}{'IQL advantage':>16}")
         p = result["pearson_return"]
         print(f"{'Pearson with return':<28}{p['meta_weight']:>14.3f}{p['iql_advantage']:>16.3f}")
+        e = result["effective_share"]
+        print(f"{'effective share of rows':<28}{e['meta_weight']:>14.3f}{e['iql_weight']:>16.3f}")
+        inside = result["pearson_advantage_within_episode"]
+        print(
+            "Pearson(weight, advantage) inside episodes: "
+            + ("none (no episode has two rows)" if np.isnan(inside) else f"{inside:.3f}")
+        )
         for pair, a in result["auroc"].items():
             print(f"{'AUROC ' + pair:<28}{a['meta_weight']:>14.3f}{a['iql_advantage']:>16.3f}")
         for tier, share in result.get("tier_shares", {}).items():

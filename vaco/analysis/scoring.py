@@ -15,8 +15,11 @@ import io
 from pathlib import Path
 from typing import Any
 
+import jax.numpy as jnp
 import numpy as np
 
+from vaco.algos.configs import IQLConfig
+from vaco.algos.iql import awr_weights
 from vaco.analysis.weights import load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays, load_dataset
 from vaco.data.checks import row_tiers
@@ -70,6 +73,31 @@ def weight_by_step(
     return rows
 
 
+def within_episode_pearson(x: np.ndarray, y: np.ndarray, episode: np.ndarray) -> float:
+    """Pearson of ``x`` and ``y`` with each episode's mean taken from both: whether ``x``
+    orders the rows inside their episodes (the actions along one trajectory) as ``y`` does,
+    apart from which episodes it favours."""
+    rows = np.bincount(episode)
+    x = np.asarray(x, np.float64)
+    y = np.asarray(y, np.float64)
+    x_mean = np.bincount(episode, weights=x) / rows
+    y_mean = np.bincount(episode, weights=y) / rows
+    return pearson(x - x_mean[episode], y - y_mean[episode])
+
+
+def effective_share(weight: np.ndarray) -> float:
+    """The effective sample size over the rows, ``(sum w)^2 / (n sum w^2)``: 1 when every
+    row weighs the same, ``k / n`` when ``k`` rows share all the weight."""
+    w = np.asarray(weight, np.float64)
+    return float(w.sum() ** 2 / (len(w) * np.sum(w**2)))
+
+
+def iql_weights(advantage: np.ndarray) -> np.ndarray:
+    """IQL's policy weights ``min(exp(beta A), max_weight)`` at its default beta and clip."""
+    cfg = IQLConfig()
+    return np.asarray(awr_weights(jnp.asarray(advantage), cfg.beta, cfg.max_weight))
+
+
 def score_run(
     run_dir: str | Path, dataset: str | None = None, seed: int | None = None
 ) -> dict[str, Any]:
@@ -108,6 +136,15 @@ def score_run(
         "pearson_return": {
             "meta_weight": pearson(episode_weight, returns),
             "iql_advantage": pearson(episode_advantage, returns),
+        },
+        # inside episodes: does the meta weight order the actions as the advantage does?
+        "pearson_advantage_within_episode": within_episode_pearson(
+            per["weight"], per["advantage"], ep
+        ),
+        # how concentrated: the meta weights against IQL's exp(beta A) at its defaults
+        "effective_share": {
+            "meta_weight": effective_share(per["weight"]),
+            "iql_weight": effective_share(iql_weights(per["advantage"])),
         },
         "auroc": {},
         "by_step": weight_by_step(
