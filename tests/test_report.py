@@ -231,7 +231,9 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
 
 
 @pytest.mark.xdist_group("sweep_root")
-def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_path: Path) -> None:
+def test_report_of_committed_cells_without_checkpoints(
+    sweep_root: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """A grid's committed cells keep no checkpoint (benchmarks/grid.py): the report still
     renders, and says which weight studies it could not recompute."""
     import shutil
@@ -241,6 +243,13 @@ def test_report_of_committed_cells_without_checkpoints(sweep_root: Path, tmp_pat
     assert main(["report", str(root), "--out", str(tmp_path / "out")]) == 0
     text = (tmp_path / "out" / "report.md").read_text()
     assert text.count("no checkpoint here") == 2  # the two VACO seeds
+    # scoring such a cell's weights says why it cannot, in one line
+    capsys.readouterr()
+    cell = root / "projectile-medium-expert" / "vaco" / "seed0"
+    assert main(["data", "score", str(cell), "--out", str(tmp_path / "scores")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no checkpoint" in err and "--resume" not in err
+    assert not (tmp_path / "scores").exists()
 
 
 def test_evaluation_noise_by_hand(tmp_path: Path) -> None:

@@ -377,6 +377,11 @@ def load_run(out: str | Path) -> StoredRun:
     """A stored run, with the preprocessing it trained with and its last checkpoint."""
     run_dir = RunDir(Path(out))
     run = stored_run(run_dir)
+    if not run_dir.checkpoint.exists():
+        raise VacoError(
+            f"{run_dir.checkpoint}: no checkpoint, so no trained state to load (a grid's "
+            "committed cells keep none); train the run again to make one"
+        )
     carry, progress = load_checkpoint(run_dir.checkpoint, run.initial_carry())
     return StoredRun(run, carry, Progress.from_dict(progress), run_dir)
 
