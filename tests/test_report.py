@@ -167,7 +167,6 @@ def test_tier_shares_and_weight_by_step_by_hand() -> None:
     assert weight_by_step(weight, step, None)[0]["all"] == {"rows": 2, "mean_weight": 1.5}
 
 
-@pytest.mark.xdist_group("sweep_root")
 def test_within_episode_pearson_effective_share_and_iql_weights_by_hand() -> None:
     from vaco.analysis.scoring import effective_share, iql_weights, within_episode_pearson
 
@@ -186,6 +185,7 @@ def test_within_episode_pearson_effective_share_and_iql_weights_by_hand() -> Non
     assert iql_weights(np.array([0.0, 1, 10])) == pytest.approx([1, np.exp(3), 100], rel=1e-6)
 
 
+@pytest.mark.xdist_group("sweep_root")
 def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Path) -> None:
     from vaco.data import load_dataset, write_hdf5
 
