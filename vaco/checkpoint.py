@@ -72,5 +72,6 @@ def load_checkpoint(path: str | os.PathLike[str], template: Any) -> tuple[Any, d
             raise VacoError(
                 f"{path}: checkpoint leaf {name} has shape {value.shape}, expected {np.shape(leaf)}"
             )
-        restored.append(jax.numpy.asarray(value, dtype=np.asarray(leaf).dtype))
+        dtype = leaf.dtype if hasattr(leaf, "dtype") else np.asarray(leaf).dtype
+        restored.append(jax.numpy.asarray(value, dtype=dtype))
     return jax.tree_util.tree_unflatten(treedef, restored), progress

@@ -382,7 +382,8 @@ def load_run(out: str | Path) -> StoredRun:
             f"{run_dir.checkpoint}: no checkpoint, so no trained state to load (a grid's "
             "committed cells keep none); train the run again to make one"
         )
-    carry, progress = load_checkpoint(run_dir.checkpoint, run.initial_carry())
+    # the checkpoint gives every value: the template needs only the carry's shapes and dtypes
+    carry, progress = load_checkpoint(run_dir.checkpoint, jax.eval_shape(run.initial_carry))
     return StoredRun(run, carry, Progress.from_dict(progress), run_dir)
 
 
