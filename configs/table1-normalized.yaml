@@ -15,6 +15,12 @@
 # its actor: vaco-action's weakest cells fell from their curve's level at the last evaluation
 # (hopper-me seed 0: 92-104 at 60k-90k, 52.7 at 100k). bc-cos and iql-cos give the baselines
 # the same schedule, so a gain can be told from the schedule's own.
+# vaco-cos's weights rank episodes and hardly the actions inside one (Pearson(weight,
+# advantage) inside episodes +0.07 to +0.10, IQL's is what its AWR weights are), and it
+# trails iql-cos where tiers share states (hopper-mr seed 0: 36.0 against 41.5). Two
+# one-change variants of vaco-cos: vaco-a3 puts the action term at 3 times the state term's
+# spread (action_term 3), vaco-adv gives the meta network Q - V from the frozen critic as
+# an input (meta_use_advantage), so that it can fit a signal that orders actions at a state.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -35,6 +41,16 @@ algos:
   - label: vaco-cos
     algo: vaco
     options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: cosine}
+  - label: vaco-a3
+    algo: vaco
+    options: {outer_states: weighted, action_term: 3.0, policy_lr_schedule: cosine}
+  - label: vaco-adv
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      policy_lr_schedule: cosine
+      meta_use_advantage: true
   - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
   - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
 seeds: [0, 1, 2, 3, 4]
