@@ -36,6 +36,19 @@ algos:
     outer_states: weighted
     action_term: 1.0
     policy_lr_schedule: cosine
+- label: vaco-a3
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 3.0
+    policy_lr_schedule: cosine
+- label: vaco-adv
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    policy_lr_schedule: cosine
+    meta_use_advantage: true
 - label: iql-cos
   algo: iql
   options:
