@@ -388,7 +388,7 @@ def test_every_pixel_algorithm_learns_and_evaluates(
         dataset=str(recorded_pixels),
         seeds=(0,),
         steps=60,
-        chunk=5,  # a CPU pixel chunk is unrolled: short chunks compile fast
+        chunk=2,  # a CPU pixel chunk is unrolled: short chunks compile fast
         eval_episodes=1,
         options=dict(TINY_PIXELS),
         tensorboard=False,
