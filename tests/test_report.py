@@ -168,7 +168,12 @@ def test_tier_shares_and_weight_by_step_by_hand() -> None:
 
 
 def test_within_episode_pearson_effective_share_and_iql_weights_by_hand() -> None:
-    from vaco.analysis.scoring import effective_share, iql_weights, within_episode_pearson
+    from vaco.analysis.scoring import (
+        effective_share,
+        iql_weights,
+        top_share,
+        within_episode_pearson,
+    )
 
     episode = np.array([0, 0, 0, 1, 1, 1])
     x = np.array([1.0, 2, 3, 10, 11, 12])
@@ -181,6 +186,10 @@ def test_within_episode_pearson_effective_share_and_iql_weights_by_hand() -> Non
     assert effective_share(np.ones(4)) == pytest.approx(1.0)
     assert effective_share(np.array([1.0, 0, 0, 0])) == pytest.approx(0.25)
     assert effective_share(np.array([2.0, 1, 1])) == pytest.approx(16 / 18)
+    # the heaviest tenth of 20 rows is 2 rows; of 5 rows, still one
+    assert top_share(np.ones(20)) == pytest.approx(0.1)
+    assert top_share(np.r_[np.full(2, 9.0), np.ones(18)]) == pytest.approx(0.5)
+    assert top_share(np.array([1.0, 4, 1, 2, 2])) == pytest.approx(0.4)
     # IQL's defaults: beta 3, clip 100
     assert iql_weights(np.array([0.0, 1, 10])) == pytest.approx([1, np.exp(3), 100], rel=1e-6)
 
@@ -226,6 +235,7 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
     }
     assert set(result["effective_share"]) == {"meta_weight", "iql_weight"}
     assert 0 < result["effective_share"]["meta_weight"] <= 1
+    assert 0.1 <= result["top_tenth_share"]["meta_weight"] <= 1
     # the toy's episodes are single launches: inside an episode there is nothing to order
     assert np.isnan(result["pearson_advantage_within_episode"])
 

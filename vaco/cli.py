@@ -362,6 +362,8 @@ class Score:
         print(f"{'Pearson with return':<28}{p['meta_weight']:>14.3f}{p['iql_advantage']:>16.3f}")
         e = result["effective_share"]
         print(f"{'effective share of rows':<28}{e['meta_weight']:>14.3f}{e['iql_weight']:>16.3f}")
+        t = result["top_tenth_share"]
+        print(f"{'weight on the top tenth':<28}{t['meta_weight']:>14.3f}{t['iql_weight']:>16.3f}")
         inside = result["pearson_advantage_within_episode"]
         print(
             "Pearson(weight, advantage) inside episodes: "

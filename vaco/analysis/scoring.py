@@ -92,6 +92,13 @@ def effective_share(weight: np.ndarray) -> float:
     return float(w.sum() ** 2 / (len(w) * np.sum(w**2)))
 
 
+def top_share(weight: np.ndarray, fraction: float = 0.1) -> float:
+    """The share of the total weight that the heaviest ``fraction`` of rows holds (at least
+    one row): ``fraction`` when every row weighs the same, near 1 for a filter."""
+    w = np.sort(np.asarray(weight, np.float64))[::-1]
+    return float(w[: max(1, int(len(w) * fraction))].sum() / w.sum())
+
+
 def iql_weights(advantage: np.ndarray) -> np.ndarray:
     """IQL's policy weights ``min(exp(beta A), max_weight)`` at its default beta and clip."""
     cfg = IQLConfig()
@@ -145,6 +152,10 @@ def score_run(
         "effective_share": {
             "meta_weight": effective_share(per["weight"]),
             "iql_weight": effective_share(iql_weights(per["advantage"])),
+        },
+        "top_tenth_share": {
+            "meta_weight": top_share(per["weight"]),
+            "iql_weight": top_share(iql_weights(per["advantage"])),
         },
         "auroc": {},
         "by_step": weight_by_step(
