@@ -127,6 +127,7 @@ def score_run(
     tiers = row_tiers(data)
     episode_tier = None if tiers is None else tiers[data.episode_starts]
     returns = data.episode_returns
+    iql = iql_weights(per["advantage"])
     result: dict[str, Any] = {
         "run": str(run_dir),
         "seed": seed,
@@ -151,11 +152,11 @@ def score_run(
         # how concentrated: the meta weights against IQL's exp(beta A) at its defaults
         "effective_share": {
             "meta_weight": effective_share(per["weight"]),
-            "iql_weight": effective_share(iql_weights(per["advantage"])),
+            "iql_weight": effective_share(iql),
         },
         "top_tenth_share": {
             "meta_weight": top_share(per["weight"]),
-            "iql_weight": top_share(iql_weights(per["advantage"])),
+            "iql_weight": top_share(iql),
         },
         "auroc": {},
         "by_step": weight_by_step(
