@@ -9,11 +9,14 @@ Before anything imports NumPy or JAX, this module makes the suite fit the machin
   (a fresh folder, removed at the end), so a program that several tests build, with the
   same shapes, compiles once. The cached program is the compiled program: numbers do not
   change;
-- XLA's CPU backend compiles at LLVM's optimisation level 0 (`FAST_COMPILE`): most tests
-  compile programs to run a few updates, and at level 0 they compile faster (measured on
-  this suite's compile-bound tests: 25-40% less time), to the stored reference numbers
-  (`test_reference`). Run-bound training, where level 0 is the slower, runs in a child
-  process with `default_compile_env()` (the projectile runs of `test_learning`);
+- XLA's CPU backend compiles at LLVM's optimisation level 0 and without its new fusion
+  emitters (`FAST_COMPILE`): most tests compile programs to run a few updates, and so they
+  compile faster, to the stored reference numbers (`test_reference`). Measured on tiny VACO,
+  IQL and CQL updates, one core: level 0 took 25-40% less time than the default, and the
+  older fusion path then 2.4 times less again (5.1 s against 12.2 s for the four programs),
+  where the programs run 1.4 times slower. Run-bound training, where both are the slower,
+  runs in a child process with `default_compile_env()` (the projectile runs of
+  `test_learning`);
 - OpenBLAS gets the kernels `vaco` asks for before NumPy loads (`vaco.blas`), so a run in
   this process and one in a `vaco` subprocess compute NumPy's side (evaluation, the
   calibration metrics) alike: with the CPU's own AVX-512 kernels here and Haswell's in the
@@ -49,9 +52,10 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     os.environ["JAX_COMPILATION_CACHE_DIR"] = _OWN_CACHE
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
-FAST_COMPILE = "--xla_backend_optimization_level=0"
-if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
-    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()
+FAST_COMPILE = ("--xla_backend_optimization_level=0", "--xla_cpu_use_fusion_emitters=false")
+for _flag in FAST_COMPILE:
+    if _flag.split("=")[0] not in os.environ.get("XLA_FLAGS", ""):
+        os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_flag}".strip()
 
 
 from vaco.blas import pin_kernels  # noqa: E402
@@ -60,9 +64,9 @@ pin_kernels()  # as `vaco` does before NumPy loads, so in-process runs match the
 
 
 def default_compile_env() -> dict[str, str]:
-    """This process's environment with XLA's default optimisation level, for a child
+    """This process's environment with XLA's default compilation (level and fusion), for a child
     process whose work is run-bound rather than compile-bound."""
-    flags = os.environ["XLA_FLAGS"].replace(FAST_COMPILE, "").strip()
+    flags = " ".join(f for f in os.environ["XLA_FLAGS"].split() if f not in FAST_COMPILE)
     return {**os.environ, "XLA_FLAGS": flags}
 
 
