@@ -50,7 +50,17 @@ def _train(out: Path, algo: str, *extra: str, parallel: str = "vmap") -> int:
     )
 
 
-@pytest.mark.parametrize("algo", list(ALGORITHMS))
+# one name per implementation and phase layout; a preset (vaco-no-q, bc-value, ...) changes
+# only its config, whose updates test_algos runs for every name, through the same loop
+THROUGH_THE_CLI = ["bc", "td3", "td3bc", "iql", "cql", "bc-awr", "vaco", "vaco-alg2"]
+
+
+def test_the_cli_runs_cover_every_implementation() -> None:
+    assert {ALGORITHMS[a].entry for a in THROUGH_THE_CLI} == {s.entry for s in ALGORITHMS.values()}
+    assert {ALGORITHMS[a].preset.get("schedule") for a in THROUGH_THE_CLI} == {None, "joint"}
+
+
+@pytest.mark.parametrize("algo", THROUGH_THE_CLI)
 def test_every_algorithm_trains_through_the_cli(
     tmp_path: Path, algo: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
