@@ -44,7 +44,17 @@ def plot_run(out: str | os.PathLike[str]) -> Path | None:
         panels = [p for p in panels if p[0] != "eval/return_mean"]
     if not panels:
         return None
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), squeeze=False)
+    width, height = 4.2 * len(panels), 3.4
+    fig, axes = plt.subplots(1, len(panels), figsize=(width, height), squeeze=False)
+    # fixed margins in inches (tick labels and title, the footer below): tight_layout drew
+    # the figure once more to measure them, most of a run's plotting time
+    fig.subplots_adjust(
+        left=0.6 / width,
+        right=1 - 0.15 / width,
+        bottom=0.65 / height,
+        top=1 - 0.3 / height,
+        wspace=0.9 / 4.2,
+    )
     for ax, (key, title) in zip(axes[0], panels, strict=True):
         for seed, points in sorted(series[key].items()):
             steps, values = zip(*points, strict=True)
@@ -59,7 +69,6 @@ def plot_run(out: str | os.PathLike[str]) -> Path | None:
         ax.set_xlabel("update")
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
     stamp_figure(fig, seeds=len({row["seed"] for row in rows}))
     try:
         return atomic_write(out / "curves.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
