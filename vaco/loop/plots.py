@@ -44,7 +44,8 @@ def plot_run(out: str | os.PathLike[str]) -> Path | None:
         panels = [p for p in panels if p[0] != "eval/return_mean"]
     if not panels:
         return None
-    width, height = 4.2 * len(panels), 3.4
+    panel_width, height = 4.2, 3.4
+    width = panel_width * len(panels)
     fig, axes = plt.subplots(1, len(panels), figsize=(width, height), squeeze=False)
     # fixed margins in inches (tick labels and title, the footer below): tight_layout drew
     # the figure once more to measure them, most of a run's plotting time
@@ -53,7 +54,7 @@ def plot_run(out: str | os.PathLike[str]) -> Path | None:
         right=1 - 0.15 / width,
         bottom=0.65 / height,
         top=1 - 0.3 / height,
-        wspace=0.9 / 4.2,
+        wspace=0.9 / panel_width,
     )
     for ax, (key, title) in zip(axes[0], panels, strict=True):
         for seed, points in sorted(series[key].items()):
