@@ -21,6 +21,11 @@
 # one-change variants of vaco-cos: vaco-a3 puts the action term at 3 times the state term's
 # spread (action_term 3), vaco-adv gives the meta network Q - V from the frozen critic as
 # an input (meta_use_advantage), so that it can fit a signal that orders actions at a state.
+# VACO's meta output keeps any two weights within a factor 20 (weight_ratio); IQL's clipped
+# exp(3 A) puts 96% of the weight on a tenth of walker2d-medium-replay's rows. awr-cos is
+# IQL's policy extraction on a frozen critic (bc-awr, two phases as VACO's, cosine schedule);
+# awr-r20-cos is the same with its weights floored at 100 / 20, VACO's bound. Between them,
+# the bound's own cost, apart from what VACO's network learns.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -53,6 +58,10 @@ algos:
       meta_use_advantage: true
   - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
   - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
+  - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
+  - label: awr-r20-cos
+    algo: bc-awr
+    options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized

@@ -24,8 +24,9 @@ from vaco.algos.vaco import (
     virtual_step,
     with_action_term,
 )
+from vaco.algos.configs import WeightedBCConfig
 from vaco.algos.value import expectile_loss, td_target, twin_q_loss
-from vaco.algos.weighted import value_weights
+from vaco.algos.weighted import WeightedBC, floor_to_ratio, value_weights
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, Policy, TwinQ
@@ -62,6 +63,9 @@ def test_awr_and_value_weights() -> None:
     w = awr_weights(jnp.array([1.0, 0.0, 2.0]), beta=3.0, max_weight=100.0)
     assert np.allclose(w, [np.exp(3.0), 1.0, 100.0], rtol=1e-6)
     assert np.allclose(value_weights(jnp.array([1.0, -1.0, 2.0]), 100.0), [0.75, 0.0, 1.5])
+    assert np.allclose(floor_to_ratio(w, 100.0, 20.0), [np.exp(3.0), 5.0, 100.0], rtol=1e-6)
+    with pytest.raises(VacoError, match="weighting=awr"):
+        WeightedBC(WeightedBCConfig(weighting="value", weight_ratio=20.0), 3, 1)
 
 
 def test_td3_actor_losses() -> None:

@@ -261,4 +261,9 @@ class WeightedBCConfig(ValueConfig):
     )
     beta: float = doc("inverse temperature of AWR weights", 3.0)
     max_weight: float = doc("clip of the weights", 100.0)
+    weight_ratio: float = doc(
+        "largest ratio between two weights: a floor of max_weight / weight_ratio, as VACO's "
+        "bounded meta output (0: no floor)",
+        0.0,
+    )
     value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)

@@ -8,6 +8,10 @@ Eq. 5 with fixed heuristic weights instead of a learned meta network:
   larger values get larger weights. The paper does not spell the formula out; this is our
   reading of "the reciprocal of value as weight (13)".
 - ``awr``: IQL's advantage weights ``min(exp(beta * (Q - V)), max_weight)``.
+
+With ``weight_ratio`` r the weights are also floored at ``max_weight / r``, so no two differ
+by more than r, the bound VACO's meta network works under (``VACOConfig.weight_ratio``): the
+same heuristic at VACO's bound tells the bound's cost from the learned weights'.
 """
 
 from __future__ import annotations
@@ -21,11 +25,18 @@ from vaco.algos.base import Metrics, Phase
 from vaco.algos.configs import WeightedBCConfig
 from vaco.algos.iql import IQLState, ValueAndPolicy, awr_weights
 from vaco.data.sampling import Batch
+from vaco.errors import VacoError
 
 
 def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
     scale = 1.0 / (jnp.mean(jnp.abs(q)) + 1e-8)
     return jax.lax.stop_gradient(jnp.clip(q * scale, 0.0, max_weight))
+
+
+def floor_to_ratio(weights: jax.Array, max_weight: float, ratio: float) -> jax.Array:
+    """``max(weights, max_weight / ratio)``: weights clipped at ``max_weight`` then differ by
+    at most ``ratio``."""
+    return jnp.maximum(weights, max_weight / ratio)
 
 
 class WeightedBC(ValueAndPolicy):
@@ -35,6 +46,10 @@ class WeightedBC(ValueAndPolicy):
     name = "weighted-bc"
 
     def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:
+        if config.weight_ratio and config.weight_ratio <= 1.0:
+            raise VacoError(f"weight_ratio must be 0 or above 1 (got {config.weight_ratio})")
+        if config.weight_ratio and config.weighting != "awr":
+            raise VacoError("weight_ratio floors AWR weights; use it with weighting=awr")
         super().__init__(config, obs_dim, act_dim)
         self.config = config
 
@@ -42,11 +57,16 @@ class WeightedBC(ValueAndPolicy):
         return self.init_iql_state(key)
 
     def weights(self, state: IQLState, batch: Batch) -> jax.Array:
+        cfg = self.config
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        if self.config.weighting == "value":
-            return value_weights(q, self.config.max_weight)
-        v = self.value.value.apply(state.critic.v.params, batch.observations)
-        return awr_weights(q - v, self.config.beta, self.config.max_weight)
+        if cfg.weighting == "value":
+            weights = value_weights(q, cfg.max_weight)
+        else:
+            v = self.value.value.apply(state.critic.v.params, batch.observations)
+            weights = awr_weights(q - v, cfg.beta, cfg.max_weight)
+        if cfg.weight_ratio:
+            weights = floor_to_ratio(weights, cfg.max_weight, cfg.weight_ratio)
+        return weights
 
     def policy_update(
         self, state: IQLState, batch: Batch, key: jax.Array, total: int | None = None
