@@ -26,6 +26,10 @@
 # IQL's policy extraction on a frozen critic (bc-awr, two phases as VACO's, cosine schedule);
 # awr-r20-cos is the same with its weights floored at 100 / 20, VACO's bound. Between them,
 # the bound's own cost, apart from what VACO's network learns.
+# vaco-exact is vaco-cos whose action term is the exact advantage over the policy,
+# Q(s, a) - Q(s, pi(s)), not its linearisation at pi(s) (action_advantage): on
+# medium-replay the data's actions at a state are far apart, where the linearisation
+# misjudges them, and the policy moves all the way towards the weighted actions.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -58,6 +62,13 @@ algos:
       meta_use_advantage: true
   - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
   - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
+  - label: vaco-exact
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      action_advantage: exact
+      policy_lr_schedule: cosine
   - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
   - label: awr-r20-cos
     algo: bc-awr

@@ -9,6 +9,7 @@ import pytest
 
 from vaco.algos import ALGORITHMS, make_algorithm, make_config
 from vaco.algos.bc import bc_loss, per_sample_bc_losses, weighted_bc_loss
+from vaco.algos.configs import WeightedBCConfig
 from vaco.algos.iql import awr_weights
 from vaco.algos.td3 import td3_actor_loss, td3bc_actor_loss
 from vaco.algos.vaco import (
@@ -24,7 +25,6 @@ from vaco.algos.vaco import (
     virtual_step,
     with_action_term,
 )
-from vaco.algos.configs import WeightedBCConfig
 from vaco.algos.value import expectile_loss, td_target, twin_q_loss
 from vaco.algos.weighted import WeightedBC, floor_to_ratio, value_weights
 from vaco.data.sampling import Batch
@@ -182,19 +182,25 @@ def test_centered_and_local_meta_signals() -> None:
     assert np.allclose(inner.pred, pi, atol=1e-6)
 
 
-def test_action_term_adds_the_rescaled_first_order_advantage() -> None:
+@pytest.mark.parametrize("advantage_of", ["first-order", "exact"])
+def test_action_term_adds_the_rescaled_advantage(advantage_of: str) -> None:
     """``action_term=c``: dJ/dalpha gains the weights' VJP of ``-k A_i / (B q_scale)``, ``A``
-    the first-order advantage and ``k`` such that the term's spread is ``c`` times that of the
+    the first-order advantage ``(a - pi) . grad_a Q(s, pi)`` or the exact one
+    ``Q(s, a) - Q(s, pi)``, and ``k`` such that the term's spread is ``c`` times that of the
     policy's values Q(s, pi(s + noise)) / (B q_scale), the weighted objective's direct term."""
     problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(5), hidden=32, eta=1e-3)
     q_scale, scale = 2.0, 2.0
     problem = problem._replace(weighted_states=True, q_scale=jnp.asarray(q_scale))
     _, g0, _ = hypergradient_autodiff(problem, alpha, phi)
-    _, g2, inner = with_action_term(hypergradient_autodiff, scale)(problem, alpha, phi)
+    combined = with_action_term(hypergradient_autodiff, scale, advantage_of)
+    _, g2, inner = combined(problem, alpha, phi)
     obs, b = problem.batch.observations, problem.batch.observations.shape[0]
     pi = problem.policy_apply(phi, obs)
-    dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
-    first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)
+    if advantage_of == "exact":
+        first = problem.q_fn(obs, problem.batch.actions) - problem.q_fn(obs, pi)
+    else:
+        dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
+        first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)
     values = problem.q_fn(obs, problem.policy_apply(phi, problem.noisy_obs))
     term = -first / (b * q_scale)
     term = term * scale * (jnp.std(values) / (b * q_scale)) / jnp.std(term)

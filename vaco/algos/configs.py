@@ -241,6 +241,13 @@ class VACOConfig(ValueConfig):
         "defaults to 1, a domain default (vaco/data/domains.py, vaco-design.md)",
         0.0,
     )
+    action_advantage: Literal["first-order", "exact"] = doc(
+        "the advantage action_term adds: first-order, (a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)) "
+        "(what the one-step hypergradient sees with an identity kernel), or exact, "
+        "Q(s_i, a_i) - Q(s_i, pi(s_i)) (what the policy gains by moving all the way to a_i, "
+        "as weighted BC's many steps do; the linearisation misjudges actions far from pi)",
+        "first-order",
+    )
     meta_use_advantage: bool = doc(
         "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
         "standardised over the batch like Q",

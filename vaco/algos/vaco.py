@@ -250,16 +250,34 @@ def hypergradient_local(
     return value, grad_alpha, inner
 
 
+def exact_advantage(
+    q_fn: Callable[[jax.Array, jax.Array], jax.Array],
+    obs: jax.Array,
+    actions: jax.Array,
+    pi: jax.Array,
+) -> jax.Array:
+    """``Q(s, a) - Q(s, pi(s))``: each sample's action over the policy's, not linearised."""
+    return q_fn(obs, actions) - q_fn(obs, pi)
+
+
+ADVANTAGES = {"first-order": first_order_advantage, "exact": exact_advantage}
+
+
 def action_term_cotangent(
-    problem: OuterProblem, policy_params: Any, pred: jax.Array, scale: float
+    problem: OuterProblem,
+    policy_params: Any,
+    pred: jax.Array,
+    scale: float,
+    advantage_of: str = "first-order",
 ) -> jax.Array:
     """``action_term``'s addition to ``dJ/dw``: ``-c A_i / (B q_scale)`` with ``A_i`` the
-    first-order advantage of sample ``i``'s action over ``pred = pi(s_i)``, and ``c`` the
-    batch's ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term has the spread of
-    the weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``. No gradient."""
+    advantage (`ADVANTAGES[advantage_of]`) of sample ``i``'s action over ``pred = pi(s_i)``,
+    and ``c`` the batch's ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term
+    has the spread of the weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``.
+    No gradient."""
     p = problem
     obs = p.batch.observations
-    advantage = first_order_advantage(p.q_fn, obs, p.batch.actions, pred)
+    advantage = ADVANTAGES[advantage_of](p.q_fn, obs, p.batch.actions, pred)
     state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
     c = scale * jnp.std(state_value) / (jnp.std(advantage) + 1e-12)
     return jax.lax.stop_gradient(-c * advantage / (advantage.shape[0] * p.q_scale))
@@ -268,7 +286,9 @@ def action_term_cotangent(
 Hypergradient = Callable[[OuterProblem, Any, Any], tuple[jax.Array, Any, InnerStep]]
 
 
-def with_action_term(hypergradient: Hypergradient, scale: float) -> Hypergradient:
+def with_action_term(
+    hypergradient: Hypergradient, scale: float, advantage_of: str = "first-order"
+) -> Hypergradient:
     """``hypergradient`` with `action_term_cotangent` added to its ``dJ/dw`` (``action_term``)."""
 
     def combined(
@@ -276,7 +296,10 @@ def with_action_term(hypergradient: Hypergradient, scale: float) -> Hypergradien
     ) -> tuple[jax.Array, Any, InnerStep]:
         value, grad_alpha, inner = hypergradient(problem, meta_params, policy_params)
         _, weight_vjp = jax.vjp(problem.weight_fn, meta_params)
-        (extra,) = weight_vjp(action_term_cotangent(problem, policy_params, inner.pred, scale))
+        extra_cotangent = action_term_cotangent(
+            problem, policy_params, inner.pred, scale, advantage_of
+        )
+        (extra,) = weight_vjp(extra_cotangent)
         return value, jax.tree_util.tree_map(jnp.add, grad_alpha, extra), inner
 
     return combined
@@ -384,7 +407,7 @@ class VACO(ValueAndPolicy):
             hypergradient_local if cfg.meta_signal == "local" else HYPERGRADIENTS[cfg.hypergradient]
         )
         if cfg.action_term:
-            hypergradient = with_action_term(hypergradient, cfg.action_term)
+            hypergradient = with_action_term(hypergradient, cfg.action_term, cfg.action_advantage)
         outer, grad_alpha, inner = hypergradient(problem, meta_params, state.policy.params)
         weights = jax.lax.stop_gradient(weight_fn(meta_params))
         # Inner loop (Eq. 7): an Adam step with alpha fixed, reusing the gradient of J_BC^w at
