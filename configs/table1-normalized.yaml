@@ -30,6 +30,10 @@
 # Q(s, a) - Q(s, pi(s)), not its linearisation at pi(s) (action_advantage): on
 # medium-replay the data's actions at a state are far apart, where the linearisation
 # misjudges them, and the policy moves all the way towards the weighted actions.
+# vaco-ent is vaco-cos with meta_entropy 1: on walker2d-medium-replay vaco-cos's weights
+# sit at the bound's two ends (median 0.22, 90th percentile 4.2, largest 5.4), a threshold of
+# the state term; their Pearson with Q - V is +0.07 where the action term's is +0.61. The
+# outer objective is linear in the weights; KL(w || uniform) makes its optimum exp(signal/tau).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -68,6 +72,13 @@ algos:
       outer_states: weighted
       action_term: 1.0
       action_advantage: exact
+      policy_lr_schedule: cosine
+  - label: vaco-ent
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      meta_entropy: 1.0
       policy_lr_schedule: cosine
   - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
   - label: awr-r20-cos

@@ -140,9 +140,14 @@ def _hyper_problem(
 
 
 def test_hypergradient_closed_form_matches_autodiff() -> None:
-    for eta, weighted in ((1e-3, False), (0.1, False), (1e-3, True)):
+    for eta, weighted, entropy in (
+        (1e-3, False, 0.0),
+        (0.1, False, 0.0),
+        (1e-3, True, 0.0),
+        (1e-3, True, 0.5),
+    ):
         problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(0), hidden=32, eta=eta)
-        problem = problem._replace(weighted_states=weighted)
+        problem = problem._replace(weighted_states=weighted, entropy=entropy)
         v1, g1, i1 = hypergradient_autodiff(problem, alpha, phi)
         v2, g2, i2 = hypergradient_closed_form(problem, alpha, phi)
         assert float(v1) == pytest.approx(float(v2), rel=1e-6)
@@ -150,6 +155,26 @@ def test_hypergradient_closed_form_matches_autodiff() -> None:
         a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
         assert float(jnp.linalg.norm(a)) > 0
         assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
+
+
+def test_meta_entropy_makes_the_weighted_objectives_optimum_exp_of_q() -> None:
+    """``meta_entropy`` tau: over mean-1 weights, ``J = -mean(w Q) / q_scale + tau s mean(w log
+    w)`` (``s = std(Q) / q_scale``) is stationary at ``w`` proportional to ``exp(Q / (tau
+    std(Q)))``, and not at uniform weights; without it J is linear in ``w``."""
+    problem, _, phi = _hyper_problem(jax.random.PRNGKey(6), hidden=16, eta=1e-3)
+    tau = 0.7
+    problem = problem._replace(weighted_states=True, entropy=tau, q_scale=jnp.asarray(3.0))
+    q = problem.q_fn(problem.batch.observations, problem.policy_apply(phi, problem.noisy_obs))
+    b = q.shape[0]
+
+    def objective(logits: jax.Array) -> jax.Array:
+        return outer_objective(problem, phi, b * jax.nn.softmax(logits))
+
+    at_optimum = jax.grad(objective)(q / (tau * jnp.std(q)))
+    at_uniform = jax.grad(objective)(jnp.zeros(b))
+    assert float(jnp.max(jnp.abs(at_optimum))) < 1e-4 * float(jnp.max(jnp.abs(at_uniform)))
+    with pytest.raises(VacoError, match="meta_entropy"):
+        make_algorithm("vaco", 3, 2, {"meta_entropy": -1.0})
 
 
 def test_centered_and_local_meta_signals() -> None:

@@ -241,6 +241,15 @@ class VACOConfig(ValueConfig):
         "defaults to 1, a domain default (vaco/data/domains.py, vaco-design.md)",
         0.0,
     )
+    meta_entropy: float = doc(
+        "tau: add tau * s * mean(w log w), KL(weights || uniform) at mean-1 weights, to the "
+        "outer objective, s the spread std(Q(s, pi(s + noise))) / q_scale of its state term. "
+        "J is linear in the weights, so without it Adam drives every logit into the bound's "
+        "flat ends and the weights become a threshold of the signal (walker2d-medium-replay: "
+        "median 0.22, 90th percentile 4.2 of 4.5, vaco-design.md); with it J's optimum is "
+        "w proportional to exp(signal / (tau s)), graded as IQL's exp(beta A). 0: none",
+        0.0,
+    )
     action_advantage: Literal["first-order", "exact"] = doc(
         "the advantage action_term adds: first-order, (a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)) "
         "(what the one-step hypergradient sees with an identity kernel), or exact, "

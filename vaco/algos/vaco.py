@@ -143,20 +143,32 @@ class OuterProblem(NamedTuple):
     """A batch-mean action gradient to remove from the objective (``meta_signal="centered"``)."""
     weighted_states: bool = False
     """Average the outer objective over the weighted batch (``outer_states="weighted"``)."""
+    entropy: float = 0.0
+    """``meta_entropy``'s tau: the weight of KL(weights || uniform) in the objective."""
+
+
+def weight_kl(weights: jax.Array) -> jax.Array:
+    """``mean(w log w)`` of weights with mean 1: their KL divergence from uniform weights."""
+    return jnp.mean(weights * jnp.log(weights))
 
 
 def outer_objective(problem: OuterProblem, params: Any, weights: jax.Array) -> jax.Array:
     """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``; with a ``center``
     ``g``, ``mean(-(Q(s, pi) - g . pi)) / q_scale``, whose action gradient has batch mean 0.
     With ``weighted_states`` the mean runs over the weighted batch, ``mean(-w * Q) / q_scale``
-    (the weights normalised to mean 1), so J also depends on ``weights`` directly."""
+    (the weights normalised to mean 1), so J also depends on ``weights`` directly. With an
+    ``entropy`` tau, ``tau * std(Q) / q_scale * mean(w log w)`` is added (`weight_kl`)."""
     actions = problem.policy_apply(params, problem.noisy_obs)
     q = problem.q_fn(problem.batch.observations, actions)
     if problem.center is not None:
         q = q - actions @ problem.center
+    spread = jax.lax.stop_gradient(jnp.std(q))
     if problem.weighted_states:
         q = weights * q
-    return -jnp.mean(q) / problem.q_scale
+    objective = -jnp.mean(q) / problem.q_scale
+    if problem.entropy:
+        objective = objective + problem.entropy * spread / problem.q_scale * weight_kl(weights)
+    return objective
 
 
 def action_gradient(
@@ -327,6 +339,8 @@ class VACO(ValueAndPolicy):
             raise VacoError("meta_every and meta_steps must be at least 1")
         if config.action_term < 0.0:
             raise VacoError(f"action_term must be 0 or more (got {config.action_term})")
+        if config.meta_entropy < 0.0:
+            raise VacoError(f"meta_entropy must be 0 or more (got {config.meta_entropy})")
         if config.weight_ratio <= 1.0:
             raise VacoError(f"weight_ratio must be above 1 (got {config.weight_ratio})")
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
@@ -399,6 +413,7 @@ class VACO(ValueAndPolicy):
             q_scale,
             cfg.virtual_lr,
             weighted_states=cfg.outer_states == "weighted",
+            entropy=cfg.meta_entropy,
         )
         if cfg.meta_signal == "centered":
             center = batch_mean_action_gradient(problem, state.policy.params)
@@ -434,6 +449,7 @@ class VACO(ValueAndPolicy):
             "weight_min": jnp.min(weights),
             "weight_max": jnp.max(weights),
             "weight_ess": jnp.sum(weights) ** 2 / (weights.shape[0] * jnp.sum(weights**2)),
+            "weight_kl": weight_kl(weights / jnp.mean(weights)),
             "hypergrad_norm": optax.global_norm(grad_alpha),
             "hypergrad_rms": rms,
             "hypergrad_rms_over_eps": rms / cfg.meta_adam_eps,
