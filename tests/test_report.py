@@ -236,6 +236,9 @@ def test_data_score_ranks_episodes_of_known_tiers(sweep_root: Path, tmp_path: Pa
     assert set(result["effective_share"]) == {"meta_weight", "iql_weight"}
     assert 0 < result["effective_share"]["meta_weight"] <= 1
     assert 0.1 <= result["top_tenth_share"]["meta_weight"] <= 1
+    stored_weights = np.load(out / "weights.npz")["transition_weight"]
+    assert result["weight_quantiles"]["0.5"] == pytest.approx(float(np.median(stored_weights)))
+    assert list(result["weight_quantiles"].values()) == sorted(result["weight_quantiles"].values())
     # the toy's episodes are single launches: inside an episode there is nothing to order
     assert np.isnan(result["pearson_advantage_within_episode"])
 

@@ -364,6 +364,8 @@ class Score:
         print(f"{'effective share of rows':<28}{e['meta_weight']:>14.3f}{e['iql_weight']:>16.3f}")
         t = result["top_tenth_share"]
         print(f"{'weight on the top tenth':<28}{t['meta_weight']:>14.3f}{t['iql_weight']:>16.3f}")
+        quantiles = ", ".join(f"{k} {v:.3g}" for k, v in result["weight_quantiles"].items())
+        print(f"weight quantiles: {quantiles}")
         inside = result["pearson_advantage_within_episode"]
         print(
             "Pearson(weight, advantage) inside episodes: "

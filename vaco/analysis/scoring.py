@@ -29,6 +29,8 @@ from vaco.loop.diagnostics import weight_shares
 
 TIER_ORDER = ("random", "medium-replay", "medium", "expert")
 """Known tiers from worst to best (others sort by their mean return)."""
+WEIGHT_QUANTILES = (0.0, 0.1, 0.5, 0.9, 1.0)
+"""Quantiles of the transition weights that `score_run` reports."""
 STEP_BINS = (0, 50, 100, 200, 400, 700, 1000)
 """Edges of the steps-into-the-episode bins of `weight_by_step` (the last bin is open)."""
 
@@ -157,6 +159,10 @@ def score_run(
         "top_tenth_share": {
             "meta_weight": top_share(per["weight"]),
             "iql_weight": top_share(iql),
+        },
+        # a threshold of the signal shows as weights piled at two values (vaco-design.md)
+        "weight_quantiles": {
+            f"{q:g}": float(np.quantile(per["weight"], q)) for q in WEIGHT_QUANTILES
         },
         "auroc": {},
         "by_step": weight_by_step(
