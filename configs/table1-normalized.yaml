@@ -34,6 +34,10 @@
 # sit at the bound's two ends (median 0.22, 90th percentile 4.2, largest 5.4), a threshold of
 # the state term; their Pearson with Q - V is +0.07 where the action term's is +0.61. The
 # outer objective is linear in the weights; KL(w || uniform) makes its optimum exp(signal/tau).
+# vaco-xdata drops the state term (outer_states: data, Eq. 6 over the data's states) and keeps
+# the exact action term: with no state value in the signal, the weights order the actions
+# as IQL's advantage does at a state. awr-r20-cos (IQL's weights under VACO's bound) scored
+# 30.3 on walker2d-medium-replay seed 0, so the bound is not what holds VACO there.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -79,6 +83,13 @@ algos:
       outer_states: weighted
       action_term: 1.0
       meta_entropy: 1.0
+      policy_lr_schedule: cosine
+  - label: vaco-xdata
+    algo: vaco
+    options:
+      outer_states: data
+      action_term: 1.0
+      action_advantage: exact
       policy_lr_schedule: cosine
   - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
   - label: awr-r20-cos
