@@ -57,6 +57,29 @@ algos:
   algo: bc
   options:
     policy_lr_schedule: cosine
+- label: vaco-exact
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    action_advantage: exact
+    policy_lr_schedule: cosine
+- label: vaco-ent
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    meta_entropy: 1.0
+    policy_lr_schedule: cosine
+- label: awr-cos
+  algo: bc-awr
+  options:
+    policy_lr_schedule: cosine
+- label: awr-r20-cos
+  algo: bc-awr
+  options:
+    policy_lr_schedule: cosine
+    weight_ratio: 20.0
 seeds:
 - 0
 - 1
