@@ -71,6 +71,13 @@ algos:
     action_term: 1.0
     meta_entropy: 1.0
     policy_lr_schedule: cosine
+- label: vaco-xdata
+  algo: vaco
+  options:
+    outer_states: data
+    action_term: 1.0
+    action_advantage: exact
+    policy_lr_schedule: cosine
 - label: awr-cos
   algo: bc-awr
   options:
