@@ -246,8 +246,9 @@ class VACOConfig(ValueConfig):
         "outer objective, s the spread std(Q(s, pi(s + noise))) / q_scale of its state term. "
         "J is linear in the weights, so without it Adam drives every logit into the bound's "
         "flat ends and the weights become a threshold of the signal (walker2d-medium-replay: "
-        "median 0.22, 90th percentile 4.2 of 4.5, vaco-design.md); with it J's optimum is "
-        "w proportional to exp(signal / (tau s)), graded as IQL's exp(beta A). 0: none",
+        "median 0.22, 90th percentile 4.2, largest 5.4); with it J's optimum is w "
+        "proportional to exp(signal / (tau s)). At tau 1 the weights graded and VACO scored at "
+        "BC's level there (vaco-design.md). 0: none",
         0.0,
     )
     action_advantage: Literal["first-order", "exact"] = doc(
