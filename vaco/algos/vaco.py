@@ -449,7 +449,6 @@ class VACO(ValueAndPolicy):
             "weight_min": jnp.min(weights),
             "weight_max": jnp.max(weights),
             "weight_ess": jnp.sum(weights) ** 2 / (weights.shape[0] * jnp.sum(weights**2)),
-            "weight_kl": weight_kl(weights / jnp.mean(weights)),
             "hypergrad_norm": optax.global_norm(grad_alpha),
             "hypergrad_rms": rms,
             "hypergrad_rms_over_eps": rms / cfg.meta_adam_eps,
