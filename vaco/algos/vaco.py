@@ -162,12 +162,11 @@ def outer_objective(problem: OuterProblem, params: Any, weights: jax.Array) -> j
     q = problem.q_fn(problem.batch.observations, actions)
     if problem.center is not None:
         q = q - actions @ problem.center
-    spread = jax.lax.stop_gradient(jnp.std(q))
-    if problem.weighted_states:
-        q = weights * q
-    objective = -jnp.mean(q) / problem.q_scale
+    averaged = weights * q if problem.weighted_states else q
+    objective = -jnp.mean(averaged) / problem.q_scale
     if problem.entropy:
-        objective = objective + problem.entropy * spread / problem.q_scale * weight_kl(weights)
+        spread = jax.lax.stop_gradient(jnp.std(q)) / problem.q_scale
+        objective = objective + problem.entropy * spread * weight_kl(weights)
     return objective
 
 
