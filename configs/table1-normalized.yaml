@@ -38,6 +38,12 @@
 # the exact action term: with no state value in the signal, the weights order the actions
 # as IQL's advantage does at a state. awr-r20-cos (IQL's weights under VACO's bound) scored
 # 30.3 on walker2d-medium-replay seed 0, so the bound is not what holds VACO there.
+# vaco-val and vaco-wval make the action term IQL's advantage Q(s, a) - V(s) from the frozen
+# critic (action_advantage: value) and hand the meta network Q - V (meta_use_advantage):
+# vaco-val over the data's states (no state term), vaco-wval over the weighted states. On
+# vaco-cos's walker2d-medium-replay critic, 3k bi-level steps from a fresh policy
+# (benchmarks/weight_fit.py) gave weights whose Pearson with Q - V inside episodes was +0.59
+# and +0.40, where vaco-cos's configuration gave -0.02 and the exact term +0.27.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -95,6 +101,22 @@ algos:
   - label: awr-r20-cos
     algo: bc-awr
     options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
+  - label: vaco-val
+    algo: vaco
+    options:
+      outer_states: data
+      action_term: 1.0
+      action_advantage: value
+      meta_use_advantage: true
+      policy_lr_schedule: cosine
+  - label: vaco-wval
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      action_advantage: value
+      meta_use_advantage: true
+      policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized

@@ -102,6 +102,23 @@ def test_meta_inputs_select_and_standardise() -> None:
     algo = make_algorithm("vaco", 3, 2, {"hidden": 8, "meta_use_advantage": True})
     state = algo.init(jax.random.PRNGKey(0))
     assert algo.weights_for(state, batch).shape == (4,)
+    # Q(s, a) - Q(s, pi(s)) joins the same way, from the run's own critic and policy
+    with_padv = VACOConfig(meta_use_policy_advantage=True)
+    x = meta_inputs(batch, q, with_padv, policy_advantage=jnp.array([3.0, 3.0, 1.0, 1.0]))
+    assert x.shape == (4, 7) and float(x[0, -1]) == pytest.approx(1.0, abs=1e-4)
+    with pytest.raises(VacoError, match="needs the policy's"):
+        meta_inputs(batch, q, with_padv)
+    algo = make_algorithm("vaco", 3, 2, {"hidden": 8, "meta_use_policy_advantage": True})
+    state = algo.init(jax.random.PRNGKey(0))
+    k1, k2 = jax.random.split(jax.random.PRNGKey(1))
+    obs, act = jax.random.normal(k1, (4, 3)), jnp.tanh(jax.random.normal(k2, (4, 2)))
+    varied = Batch(obs, act, jnp.zeros(4), obs, jnp.zeros(4))
+    q_fn = algo.q_fn(state.critic.q.params)
+    by_hand = q_fn(obs, act) - q_fn(obs, algo.act(state, obs))
+    got = algo.policy_advantage(state, varied, q_fn(obs, act))
+    assert got is not None and jnp.allclose(got, by_hand, atol=1e-6)
+    assert float(jnp.max(jnp.abs(by_hand))) > 0.0
+    assert algo.weights_for(state, varied).shape == (4,)
 
 
 def _hyper_problem(
@@ -207,15 +224,21 @@ def test_centered_and_local_meta_signals() -> None:
     assert np.allclose(inner.pred, pi, atol=1e-6)
 
 
-@pytest.mark.parametrize("advantage_of", ["first-order", "exact"])
+@pytest.mark.parametrize("advantage_of", ["first-order", "exact", "value"])
 def test_action_term_adds_the_rescaled_advantage(advantage_of: str) -> None:
     """``action_term=c``: dJ/dalpha gains the weights' VJP of ``-k A_i / (B q_scale)``, ``A``
-    the first-order advantage ``(a - pi) . grad_a Q(s, pi)`` or the exact one
-    ``Q(s, a) - Q(s, pi)``, and ``k`` such that the term's spread is ``c`` times that of the
-    policy's values Q(s, pi(s + noise)) / (B q_scale), the weighted objective's direct term."""
+    the first-order advantage ``(a - pi) . grad_a Q(s, pi)``, the exact one
+    ``Q(s, a) - Q(s, pi)`` or IQL's ``Q(s, a) - V(s)``, and ``k`` such that the term's spread
+    is ``c`` times that of the policy's values Q(s, pi(s + noise)) / (B q_scale), the
+    weighted objective's direct term."""
     problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(5), hidden=32, eta=1e-3)
     q_scale, scale = 2.0, 2.0
     problem = problem._replace(weighted_states=True, q_scale=jnp.asarray(q_scale))
+    v = jnp.sin(problem.batch.observations[:, 0])  # any V(s): the term uses it as given
+    if advantage_of == "value":
+        with pytest.raises(VacoError, match="needs the critic's V"):
+            with_action_term(hypergradient_autodiff, scale, "value")(problem, alpha, phi)
+        problem = problem._replace(v=v)
     _, g0, _ = hypergradient_autodiff(problem, alpha, phi)
     combined = with_action_term(hypergradient_autodiff, scale, advantage_of)
     _, g2, inner = combined(problem, alpha, phi)
@@ -223,6 +246,8 @@ def test_action_term_adds_the_rescaled_advantage(advantage_of: str) -> None:
     pi = problem.policy_apply(phi, obs)
     if advantage_of == "exact":
         first = problem.q_fn(obs, problem.batch.actions) - problem.q_fn(obs, pi)
+    elif advantage_of == "value":
+        first = problem.q_fn(obs, problem.batch.actions) - v
     else:
         dq = jax.grad(lambda act: jnp.sum(problem.q_fn(obs, act)))(pi)
         first = jnp.sum((problem.batch.actions - pi) * dq, axis=-1)

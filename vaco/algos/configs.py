@@ -251,16 +251,26 @@ class VACOConfig(ValueConfig):
         "BC's level there (vaco-design.md). 0: none",
         0.0,
     )
-    action_advantage: Literal["first-order", "exact"] = doc(
+    action_advantage: Literal["first-order", "exact", "value"] = doc(
         "the advantage action_term adds: first-order, (a_i - pi(s_i)) . grad_a Q(s_i, pi(s_i)) "
-        "(what the one-step hypergradient sees with an identity kernel), or exact, "
+        "(what the one-step hypergradient sees with an identity kernel), exact, "
         "Q(s_i, a_i) - Q(s_i, pi(s_i)) (what the policy gains by moving all the way to a_i, "
-        "as weighted BC's many steps do; the linearisation misjudges actions far from pi)",
+        "as weighted BC's many steps do; the linearisation misjudges actions far from pi), or "
+        "value, Q(s_i, a_i) - V(s_i) with the frozen critic's V, IQL's advantage (over the "
+        "data's upper-expectile action, not the policy's; no longer the hypergradient's term)",
         "first-order",
     )
     meta_use_advantage: bool = doc(
         "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
         "standardised over the batch like Q",
+        False,
+    )
+    meta_use_policy_advantage: bool = doc(
+        "also feed the meta network Q(s, a) - Q(s, pi(s)), the frozen critic's advantage of the "
+        "sample's action over the current policy's, standardised over the batch: "
+        "action_advantage=exact's term as an input, so a network whose signal orders the "
+        "actions at a state need not learn Q(s, pi(s)) from the state first "
+        "(vaco-design.md)",
         False,
     )
     schedule: Literal["two-phase", "joint"] = doc(

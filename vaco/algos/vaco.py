@@ -51,11 +51,17 @@ def standardize(x: jax.Array) -> jax.Array:
 
 
 def meta_inputs(
-    batch: Batch, q: jax.Array, cfg: VACOConfig, advantage: jax.Array | None = None
+    batch: Batch,
+    q: jax.Array,
+    cfg: VACOConfig,
+    advantage: jax.Array | None = None,
+    policy_advantage: jax.Array | None = None,
 ) -> jax.Array:
-    """The meta network's input: the chosen subset of ``(s, a, Q)`` and, with
-    ``meta_use_advantage``, ``Q - V``; Q is standardised over the batch, or divided by its
-    mean magnitude, so its scale does not depend on the reward units."""
+    """The meta network's input: the chosen subset of ``(s, a, Q)``, with
+    ``meta_use_advantage`` ``Q - V``, and with ``meta_use_policy_advantage``
+    ``Q(s, a) - Q(s, pi(s))``; Q is standardised over the batch, or divided by its mean
+    magnitude, so its scale does not depend on the reward units, and each advantage is
+    standardised over the batch."""
     parts = []
     if cfg.meta_use_state:
         parts.append(batch.observations)
@@ -72,6 +78,10 @@ def meta_inputs(
         if advantage is None:
             raise VacoError("meta_use_advantage needs the critic's V")
         parts.append(standardize(advantage)[:, None])
+    if cfg.meta_use_policy_advantage:
+        if policy_advantage is None:
+            raise VacoError("meta_use_policy_advantage needs the policy's Q(s, pi(s))")
+        parts.append(standardize(policy_advantage)[:, None])
     return jax.lax.stop_gradient(jnp.concatenate(parts, axis=-1))
 
 
@@ -145,6 +155,8 @@ class OuterProblem(NamedTuple):
     """Average the outer objective over the weighted batch (``outer_states="weighted"``)."""
     entropy: float = 0.0
     """``meta_entropy``'s tau: the weight of KL(weights || uniform) in the objective."""
+    v: jax.Array | None = None
+    """The frozen critic's V(s) of the batch, for ``action_advantage="value"``."""
 
 
 def weight_kl(weights: jax.Array) -> jax.Array:
@@ -282,13 +294,19 @@ def action_term_cotangent(
     advantage_of: str = "first-order",
 ) -> jax.Array:
     """``action_term``'s addition to ``dJ/dw``: ``-c A_i / (B q_scale)`` with ``A_i`` the
-    advantage (`ADVANTAGES[advantage_of]`) of sample ``i``'s action over ``pred = pi(s_i)``,
+    advantage (`ADVANTAGES[advantage_of]`) of sample ``i``'s action over ``pred = pi(s_i)``
+    (with ``advantage_of="value"``, ``Q(s_i, a_i) - V(s_i)`` over the critic's V instead),
     and ``c`` the batch's ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term
     has the spread of the weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``.
     No gradient."""
     p = problem
     obs = p.batch.observations
-    advantage = ADVANTAGES[advantage_of](p.q_fn, obs, p.batch.actions, pred)
+    if advantage_of == "value":
+        if p.v is None:
+            raise VacoError("action_advantage=value needs the critic's V in the OuterProblem")
+        advantage = p.q_fn(obs, p.batch.actions) - p.v
+    else:
+        advantage = ADVANTAGES[advantage_of](p.q_fn, obs, p.batch.actions, pred)
     state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
     c = scale * jnp.std(state_value) / (jnp.std(advantage) + 1e-12)
     return jax.lax.stop_gradient(-c * advantage / (advantage.shape[0] * p.q_scale))
@@ -358,6 +376,7 @@ class VACO(ValueAndPolicy):
             + act_dim * config.meta_use_action
             + int(config.meta_use_q)
             + int(config.meta_use_advantage)
+            + int(config.meta_use_policy_advantage)
         )
 
     def init(self, key: jax.Array) -> VACOState:
@@ -392,8 +411,7 @@ class VACO(ValueAndPolicy):
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
-        advantage = self.advantage(state, batch, q_data)
-        weight_fn = self.weight_fn(meta_inputs(batch, q_data, cfg, advantage))
+        weight_fn = self.weight_fn(self.meta_features(state, batch, q_data))
         sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
@@ -413,6 +431,7 @@ class VACO(ValueAndPolicy):
             cfg.virtual_lr,
             weighted_states=cfg.outer_states == "weighted",
             entropy=cfg.meta_entropy,
+            v=self.state_value(state, batch) if cfg.action_advantage == "value" else None,
         )
         if cfg.meta_signal == "centered":
             center = batch_mean_action_gradient(problem, state.policy.params)
@@ -480,11 +499,33 @@ class VACO(ValueAndPolicy):
         it, else None."""
         if not self.config.meta_use_advantage:
             return None
+        return q - self.state_value(state, batch)
+
+    def state_value(self, state: VACOState, batch: Batch) -> jax.Array:
+        """The frozen critic's ``V(s)`` of the batch."""
         v_params = jax.lax.stop_gradient(state.critic.v.params)
-        return q - self.value.value.apply(v_params, batch.observations)
+        return self.value.value.apply(v_params, batch.observations)
+
+    def policy_advantage(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array | None:
+        """``q - Q(s, pi(s))`` (the frozen critic, the current policy) when the meta network
+        reads it, else None."""
+        if not self.config.meta_use_policy_advantage:
+            return None
+        critic_params = jax.lax.stop_gradient(state.critic.q.params)
+        pi = self.policy.net.apply(state.policy.params, batch.observations)
+        return q - self.value.min_q(critic_params, batch.observations, pi)
+
+    def meta_features(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array:
+        """The meta network's input for ``batch``, whose frozen-critic Q is ``q``."""
+        return meta_inputs(
+            batch,
+            q,
+            self.config,
+            self.advantage(state, batch, q),
+            self.policy_advantage(state, batch, q),
+        )
 
     def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        inputs = meta_inputs(batch, q, self.config, self.advantage(state, batch, q))
-        return self.weight_fn(inputs)(state.meta.params)
+        return self.weight_fn(self.meta_features(state, batch, q))(state.meta.params)

@@ -1,0 +1,203 @@
+"""Issue 19, point 4: what does a VACO configuration's meta network fit, on a critic that is
+already trained? A screen of the weights, before a grid cell spends an hour on the score.
+
+    python -m benchmarks.weight_fit RUN --steps 10000 --set meta_use_policy_advantage=true \\
+        [--set KEY=VALUE ...] [--bc-warmup 0] [--tag NAME]
+
+RUN is a stored two-phase VACO run (a grid cell). Its bi-level phase keeps the critic frozen,
+so its final critic is the one every bi-level step saw. The screen keeps that critic, starts
+a fresh policy and meta network, and runs ``--steps`` of VACO's own bi-level update
+(`VACO.bilevel_update`) with the run's config changed by ``--set`` (YAML values), at the
+run's own bi-level length for the noise and learning-rate schedules. ``--bc-warmup N`` first
+trains the fresh policy by plain BC for N steps (its optimiser restarted after). Every
+``--every`` steps, over every transition of the dataset: the weights' quantiles,
+Pearson(weight, Q - V) over all rows and inside episodes (each episode's mean taken out),
+Pearson(weight, Q(s, pi(s))), Pearson(episode mean weight, return), the effective share and
+the top tenth's share of the weight; the same for IQL's ``exp(3 A)`` on the critic once.
+Writes benchmarks/results/weight-fit-TAG.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import yaml
+
+from benchmarks.common import write_result
+from benchmarks.throughput import numpy_matmul_ceiling
+from vaco.algos import make_algorithm
+from vaco.algos.base import init_net
+from vaco.algos.vaco import VACO
+from vaco.analysis.scoring import (
+    effective_share,
+    iql_weights,
+    top_share,
+    within_episode_pearson,
+)
+from vaco.analysis.weights import load_vaco_seed, pearson
+from vaco.data import device_arrays
+from vaco.data.sampling import Batch, sample_batch
+from vaco.errors import VacoError
+
+QUANTILES = (0.0, 0.1, 0.5, 0.9, 1.0)
+
+
+def parse_sets(pairs: list[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs, each value read as YAML."""
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise VacoError(f"--set {pair!r}: give KEY=VALUE, e.g. --set meta_lr=1e-5")
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def per_row(algo: VACO, state: Any, data: Batch, batch_size: int) -> dict[str, np.ndarray]:
+    """Weights (normalised per batch as in training), Q - V and Q(s, pi(s)) of every row."""
+    n = int(data.rewards.shape[0])
+    order = np.random.default_rng(0).permutation(n)
+    padded = np.concatenate([order, order[: (-n) % batch_size]])
+
+    @jax.jit
+    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array]:
+        batch = Batch(*(x[idx] for x in data))
+        q_fn = algo.q_fn(state.critic.q.params)
+        q = q_fn(batch.observations, batch.actions)
+        v = algo.value.value.apply(state.critic.v.params, batch.observations)
+        q_pi = q_fn(batch.observations, algo.act(state, batch.observations))
+        return algo.weights_for(state, batch), q - v, q_pi
+
+    out = {k: np.zeros(n) for k in ("weight", "advantage", "q_pi")}
+    for i in range(0, len(padded), batch_size):
+        idx = padded[i : i + batch_size]
+        for k, v in zip(out, score(jnp.asarray(idx)), strict=True):
+            out[k][idx] = np.asarray(v)
+    return out
+
+
+def weight_stats(
+    weight: np.ndarray, rows: dict[str, np.ndarray], episodes: np.ndarray, dataset: Any
+) -> dict[str, Any]:
+    ep_weight = np.bincount(episodes, weights=weight) / dataset.episode_lengths
+    return {
+        "quantiles": [round(float(x), 4) for x in np.quantile(weight, QUANTILES)],
+        "pearson_advantage": pearson(weight, rows["advantage"]),
+        "pearson_advantage_inside_episodes": within_episode_pearson(
+            weight, rows["advantage"], episodes
+        ),
+        "pearson_q_pi": pearson(weight, rows["q_pi"]),
+        "pearson_episode_weight_return": pearson(ep_weight, dataset.episode_returns),
+        "effective_share": effective_share(weight),
+        "top_tenth_share": top_share(weight),
+    }
+
+
+def screen(
+    run_dir: str, steps: int, sets: dict[str, Any], bc_warmup: int, every: int, key: int
+) -> dict[str, Any]:
+    run, trained, seed = load_vaco_seed(run_dir)
+    if run.algo.config.schedule != "two-phase":
+        raise VacoError(
+            f"{run_dir}: a joint-schedule run's critic moves with its policy; give a two-phase run"
+        )
+    cfg = dataclasses.replace(run.algo.config, **sets)
+    obs_dim, act_dim = run.algo.obs_dim, run.algo.act_dim
+    algo = make_algorithm("vaco", obs_dim, act_dim, dataclasses.asdict(cfg))
+    assert isinstance(algo, VACO)
+    dataset = run.dataset
+    data = device_arrays(run.prep.apply(dataset))
+    episodes = dataset.episode_ids
+    total = run.run.steps
+    k_init, k_bc, k_run = jax.random.split(jax.random.PRNGKey(key), 3)
+    state = algo.init(k_init)._replace(critic=trained.critic)
+    batch_size = cfg.batch_size
+
+    if bc_warmup:
+
+        @jax.jit
+        def bc_chunk(policy: Any, k: jax.Array) -> Any:
+            def body(p: Any, kk: jax.Array) -> tuple[Any, None]:
+                batch = sample_batch(data, kk, batch_size)
+                p, _ = algo.policy.weighted_step(p, batch, jnp.ones(batch_size))
+                return p, None
+
+            return jax.lax.scan(body, policy, jax.random.split(k, 1000))[0]
+
+        policy = state.policy
+        for k in jax.random.split(k_bc, max(bc_warmup // 1000, 1)):
+            policy = bc_chunk(policy, k)
+        state = state._replace(policy=init_net(algo.policy.opt, policy.params))
+
+    @jax.jit
+    def chunk(st: Any, k: jax.Array) -> tuple[Any, Any]:
+        def body(s: Any, kk: jax.Array) -> tuple[Any, Any]:
+            kb, ku = jax.random.split(kk)
+            s, m = algo.bilevel_update(s, sample_batch(data, kb, batch_size), ku, total)
+            return s, (m["weight_ess"], m["bc_mse"])
+
+        return jax.lax.scan(body, st, jax.random.split(k, every))
+
+    iql = iql_weights(per_row(algo, state, data, batch_size)["advantage"])
+    curve = []
+    done = 0
+    start = time.perf_counter()
+    for k in jax.random.split(k_run, max(steps // every, 1)):
+        state, (ess, mse) = chunk(state, k)
+        done += every
+        rows = per_row(algo, state, data, batch_size)
+        stats = weight_stats(rows["weight"], rows, episodes, dataset)
+        stats |= {"step": done, "batch_ess": float(ess[-1]), "bc_mse": float(np.mean(mse))}
+        curve.append(stats)
+        print(
+            f"{done:6d}  q {stats['quantiles']}  A {stats['pearson_advantage']:+.3f} "
+            f"inside {stats['pearson_advantage_inside_episodes']:+.3f}  "
+            f"Qpi {stats['pearson_q_pi']:+.3f}  ep-return {stats['pearson_episode_weight_return']:+.3f}  "
+            f"ess {stats['effective_share']:.3f}  top10 {stats['top_tenth_share']:.3f}  "
+            f"bc_mse {stats['bc_mse']:.3f}",
+            flush=True,
+        )
+    rows = per_row(algo, state, data, batch_size)
+    return {
+        "run": run_dir,
+        "seed": seed,
+        "dataset": dataset.info.name,
+        "steps": steps,
+        "bilevel_length": total,
+        "bc_warmup": bc_warmup,
+        "set": sets,
+        "seconds": time.perf_counter() - start,
+        "iql_weights": weight_stats(iql / iql.mean(), rows, episodes, dataset),
+        "curve": curve,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run", help="a stored two-phase VACO run directory (a grid cell)")
+    ap.add_argument("--steps", type=int, default=10000)
+    ap.add_argument("--every", type=int, default=2500, help="steps between weight passes")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--bc-warmup", type=int, default=0, help="plain BC steps before (0: none)")
+    ap.add_argument("--key", type=int, default=0, help="seed of the fresh policy and meta net")
+    ap.add_argument("--tag", default=None)
+    args = ap.parse_args(argv)
+    gflops = numpy_matmul_ceiling(3)
+    print(f"host: 2048^3 matmul {gflops:.0f} GFLOP/s", flush=True)
+    result = screen(
+        args.run, args.steps, parse_sets(args.set), args.bc_warmup, args.every, args.key
+    )
+    result["matmul_gflops"] = gflops
+    print("IQL exp(3A) on the critic:", result["iql_weights"])
+    if args.tag:
+        write_result(f"weight-fit-{args.tag}", result)
+
+
+if __name__ == "__main__":
+    main()
