@@ -87,6 +87,22 @@ algos:
   options:
     policy_lr_schedule: cosine
     weight_ratio: 20.0
+- label: vaco-val
+  algo: vaco
+  options:
+    outer_states: data
+    action_term: 1.0
+    action_advantage: value
+    meta_use_advantage: true
+    policy_lr_schedule: cosine
+- label: vaco-wval
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    action_advantage: value
+    meta_use_advantage: true
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
