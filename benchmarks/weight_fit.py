@@ -12,8 +12,9 @@ run's own bi-level length for the noise and learning-rate schedules. ``--bc-warm
 trains the fresh policy by plain BC for N steps (its optimiser restarted after). Every
 ``--every`` steps, over every transition of the dataset: the weights' quantiles,
 Pearson(weight, Q - V) over all rows and inside episodes (each episode's mean taken out),
-Pearson(weight, Q(s, pi(s))), Pearson(episode mean weight, return), the effective share and
-the top tenth's share of the weight; the same for IQL's ``exp(3 A)`` on the critic once.
+Pearson(weight, Q(s, pi(s))), Pearson(episode mean weight, return), the effective share,
+the top tenth's share of the weight and each behaviour tier's share (medium-expert
+mixtures); the same for IQL's ``exp(3 A)`` on the critic once.
 Writes benchmarks/results/weight-fit-TAG.json.
 """
 
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from typing import Any
 
@@ -42,8 +44,10 @@ from vaco.analysis.scoring import (
 )
 from vaco.analysis.weights import load_vaco_seed, pearson
 from vaco.data import device_arrays
+from vaco.data.checks import row_tiers
 from vaco.data.sampling import Batch, sample_batch
 from vaco.errors import VacoError
+from vaco.loop.diagnostics import weight_shares
 
 QUANTILES = (0.0, 0.1, 0.5, 0.9, 1.0)
 
@@ -86,7 +90,9 @@ def weight_stats(
     weight: np.ndarray, rows: dict[str, np.ndarray], episodes: np.ndarray, dataset: Any
 ) -> dict[str, Any]:
     ep_weight = np.bincount(episodes, weights=weight) / dataset.episode_lengths
+    tiers = row_tiers(dataset)
     return {
+        "tier_shares": {} if tiers is None else weight_shares(weight, tiers),
         "quantiles": [round(float(x), 4) for x in np.quantile(weight, QUANTILES)],
         "pearson_advantage": pearson(weight, rows["advantage"]),
         "pearson_advantage_inside_episodes": within_episode_pearson(
@@ -106,6 +112,12 @@ def screen(
     if run.algo.config.schedule != "two-phase":
         raise VacoError(
             f"{run_dir}: a joint-schedule run's critic moves with its policy; give a two-phase run"
+        )
+    known = {f.name for f in dataclasses.fields(run.algo.config)}
+    unknown = sorted(set(sets) - known)
+    if unknown:
+        raise VacoError(
+            f"--set {', '.join(unknown)}: not a VACO option; see `vaco train vaco --help`"
         )
     cfg = dataclasses.replace(run.algo.config, **sets)
     obs_dim, act_dim = run.algo.obs_dim, run.algo.act_dim
@@ -160,7 +172,7 @@ def screen(
             f"inside {stats['pearson_advantage_inside_episodes']:+.3f}  "
             f"Qpi {stats['pearson_q_pi']:+.3f}  ep-return {stats['pearson_episode_weight_return']:+.3f}  "
             f"ess {stats['effective_share']:.3f}  top10 {stats['top_tenth_share']:.3f}  "
-            f"bc_mse {stats['bc_mse']:.3f}",
+            f"bc_mse {stats['bc_mse']:.3f}  tiers {stats['tier_shares']}",
             flush=True,
         )
     rows = per_row(algo, state, data, batch_size)
@@ -178,7 +190,7 @@ def screen(
     }
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run", help="a stored two-phase VACO run directory (a grid cell)")
     ap.add_argument("--steps", type=int, default=10000)
@@ -190,14 +202,18 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     gflops = numpy_matmul_ceiling(3)
     print(f"host: 2048^3 matmul {gflops:.0f} GFLOP/s", flush=True)
-    result = screen(
-        args.run, args.steps, parse_sets(args.set), args.bc_warmup, args.every, args.key
-    )
+    try:
+        sets = parse_sets(args.set)
+        result = screen(args.run, args.steps, sets, args.bc_warmup, args.every, args.key)
+    except VacoError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     result["matmul_gflops"] = gflops
     print("IQL exp(3A) on the critic:", result["iql_weights"])
     if args.tag:
         write_result(f"weight-fit-{args.tag}", result)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
