@@ -44,7 +44,8 @@
 # vaco-cos's walker2d-medium-replay critic, 3k bi-level steps from a fresh policy
 # (benchmarks/weight_fit.py) gave weights whose Pearson with Q - V inside episodes was +0.59
 # and +0.40, where vaco-cos's configuration gave -0.01 and the exact term +0.27. Seed 0 there:
-# vaco-val 46.3, vaco-wval 19.7 (iql-cos 37.2, vaco-cos 18.0).
+# vaco-val 46.3, vaco-wval 19.7 (iql-cos 37.2, vaco-cos 18.0); vaco-val seed 1 29.3 (iql-cos
+# 29.5), hopper-medium-replay seed 0 34.4 (iql-cos 41.5, vaco-cos 36.0).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
