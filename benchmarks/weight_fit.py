@@ -37,19 +37,18 @@ from vaco.algos import make_algorithm
 from vaco.algos.base import init_net
 from vaco.algos.vaco import VACO
 from vaco.analysis.scoring import (
+    WEIGHT_QUANTILES,
     effective_share,
     iql_weights,
     top_share,
     within_episode_pearson,
 )
-from vaco.analysis.weights import load_vaco_seed, pearson
+from vaco.analysis.weights import load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
-from vaco.data.sampling import Batch, sample_batch
+from vaco.data.sampling import sample_batch
 from vaco.errors import VacoError
 from vaco.loop.diagnostics import weight_shares
-
-QUANTILES = (0.0, 0.1, 0.5, 0.9, 1.0)
 
 
 def parse_sets(pairs: list[str]) -> dict[str, Any]:
@@ -63,29 +62,6 @@ def parse_sets(pairs: list[str]) -> dict[str, Any]:
     return out
 
 
-def per_row(algo: VACO, state: Any, data: Batch, batch_size: int) -> dict[str, np.ndarray]:
-    """Weights (normalised per batch as in training), Q - V and Q(s, pi(s)) of every row."""
-    n = int(data.rewards.shape[0])
-    order = np.random.default_rng(0).permutation(n)
-    padded = np.concatenate([order, order[: (-n) % batch_size]])
-
-    @jax.jit
-    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array]:
-        batch = Batch(*(x[idx] for x in data))
-        q_fn = algo.q_fn(state.critic.q.params)
-        q = q_fn(batch.observations, batch.actions)
-        v = algo.value.value.apply(state.critic.v.params, batch.observations)
-        q_pi = q_fn(batch.observations, algo.act(state, batch.observations))
-        return algo.weights_for(state, batch), q - v, q_pi
-
-    out = {k: np.zeros(n) for k in ("weight", "advantage", "q_pi")}
-    for i in range(0, len(padded), batch_size):
-        idx = padded[i : i + batch_size]
-        for k, v in zip(out, score(jnp.asarray(idx)), strict=True):
-            out[k][idx] = np.asarray(v)
-    return out
-
-
 def weight_stats(
     weight: np.ndarray, rows: dict[str, np.ndarray], episodes: np.ndarray, dataset: Any
 ) -> dict[str, Any]:
@@ -93,12 +69,12 @@ def weight_stats(
     tiers = row_tiers(dataset)
     return {
         "tier_shares": {} if tiers is None else weight_shares(weight, tiers),
-        "quantiles": [round(float(x), 4) for x in np.quantile(weight, QUANTILES)],
+        "quantiles": [round(float(x), 4) for x in np.quantile(weight, WEIGHT_QUANTILES)],
         "pearson_advantage": pearson(weight, rows["advantage"]),
         "pearson_advantage_inside_episodes": within_episode_pearson(
             weight, rows["advantage"], episodes
         ),
-        "pearson_q_pi": pearson(weight, rows["q_pi"]),
+        "pearson_q_pi": pearson(weight, rows["policy_value"]),
         "pearson_episode_weight_return": pearson(ep_weight, dataset.episode_returns),
         "effective_share": effective_share(weight),
         "top_tenth_share": top_share(weight),
@@ -118,6 +94,11 @@ def screen(
     if unknown:
         raise VacoError(
             f"--set {', '.join(unknown)}: not a VACO option; see `vaco train vaco --help`"
+        )
+    if every < 1 or steps < every or steps % every or bc_warmup % 1000:
+        raise VacoError(
+            f"--steps {steps} must be a positive multiple of --every {every}, and --bc-warmup "
+            f"{bc_warmup} a multiple of 1000 (its chunk)"
         )
     cfg = dataclasses.replace(run.algo.config, **sets)
     obs_dim, act_dim = run.algo.obs_dim, run.algo.act_dim
@@ -143,7 +124,7 @@ def screen(
             return jax.lax.scan(body, policy, jax.random.split(k, 1000))[0]
 
         policy = state.policy
-        for k in jax.random.split(k_bc, max(bc_warmup // 1000, 1)):
+        for k in jax.random.split(k_bc, bc_warmup // 1000):
             policy = bc_chunk(policy, k)
         state = state._replace(policy=init_net(algo.policy.opt, policy.params))
 
@@ -156,14 +137,14 @@ def screen(
 
         return jax.lax.scan(body, st, jax.random.split(k, every))
 
-    iql = iql_weights(per_row(algo, state, data, batch_size)["advantage"])
+    iql = iql_weights(sample_weights(algo, state, data, batch_size)["advantage"])
     curve = []
     done = 0
     start = time.perf_counter()
-    for k in jax.random.split(k_run, max(steps // every, 1)):
+    for k in jax.random.split(k_run, steps // every):
         state, (ess, mse) = chunk(state, k)
         done += every
-        rows = per_row(algo, state, data, batch_size)
+        rows = sample_weights(algo, state, data, batch_size)
         stats = weight_stats(rows["weight"], rows, episodes, dataset)
         stats |= {"step": done, "batch_ess": float(ess[-1]), "bc_mse": float(np.mean(mse))}
         curve.append(stats)
@@ -175,7 +156,7 @@ def screen(
             f"bc_mse {stats['bc_mse']:.3f}  tiers {stats['tier_shares']}",
             flush=True,
         )
-    rows = per_row(algo, state, data, batch_size)
+    rows = sample_weights(algo, state, data, batch_size)
     return {
         "run": run_dir,
         "seed": seed,

@@ -44,19 +44,20 @@ def spearman(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
-    """Weights, min-Q, the advantage ``Q - V`` and the first-order advantage
-    ``(a - pi(s)) . grad_a Q(s, pi(s))`` for every transition, in batches of ``batch_size``.
-    The last is what the one-step hypergradient rewards a sample for (vaco-design.md).
+    """Weights, min-Q, the advantage ``Q - V``, the first-order advantage
+    ``(a - pi(s)) . grad_a Q(s, pi(s))`` and the policy's value ``Q(s, pi(s))`` for every
+    transition, in batches of ``batch_size``. The first-order advantage is what the one-step
+    hypergradient rewards a sample for (vaco-design.md).
 
     Weights are normalised within each batch as in training; batches are consecutive slices
     of a fixed random permutation so every batch is a representative sample.
     """
     n = int(data.rewards.shape[0])
     order = np.random.default_rng(0).permutation(n)
-    weights, qs, vs, firsts = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    weights, qs, vs, firsts, q_pis = (np.zeros(n) for _ in range(5))
 
     @jax.jit
-    def score(idx: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
+    def score(idx: jax.Array) -> tuple[jax.Array, ...]:
         batch = type(data)(*(x[idx] for x in data))
         q_params = state.critic.q.params
         q = algo.value.min_q(q_params, batch.observations, batch.actions)
@@ -64,15 +65,21 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
         pi = algo.act(state, batch.observations)
         q_fn = lambda o, a: algo.value.min_q(q_params, o, a)  # noqa: E731
         first = first_order_advantage(q_fn, batch.observations, batch.actions, pi)
-        return algo.weights_for(state, batch), q, v, first
+        return algo.weights_for(state, batch), q, v, first, q_fn(batch.observations, pi)
 
     size = min(batch_size, n)
     padded = np.concatenate([order, order[: (-n) % size]])  # wrap around to fill the last batch
     chunks = [padded[i : i + size] for i in range(0, len(padded), size)]
     for idx in chunks:
-        w, q, v, first = (np.asarray(a) for a in score(jnp.asarray(idx)))
-        weights[idx], qs[idx], vs[idx], firsts[idx] = w, q, v, first
-    return {"weight": weights, "q": qs, "advantage": qs - vs, "first_order_advantage": firsts}
+        w, q, v, first, q_pi = (np.asarray(a) for a in score(jnp.asarray(idx)))
+        weights[idx], qs[idx], vs[idx], firsts[idx], q_pis[idx] = w, q, v, first, q_pi
+    return {
+        "weight": weights,
+        "q": qs,
+        "advantage": qs - vs,
+        "first_order_advantage": firsts,
+        "policy_value": q_pis,
+    }
 
 
 def load_vaco_seed(out: str | os.PathLike[str], seed: int | None = None) -> tuple[Any, Any, int]:
