@@ -283,7 +283,22 @@ def exact_advantage(
     return q_fn(obs, actions) - q_fn(obs, pi)
 
 
-ADVANTAGES = {"first-order": first_order_advantage, "exact": exact_advantage}
+def value_advantage(problem: OuterProblem, pi: jax.Array) -> jax.Array:
+    """``Q(s, a) - V(s)``: IQL's advantage, over the frozen critic's V (``problem.v``), not
+    over the policy's action ``pi``."""
+    if problem.v is None:
+        raise VacoError("action_advantage=value needs the critic's V in the OuterProblem")
+    return problem.q_fn(problem.batch.observations, problem.batch.actions) - problem.v
+
+
+ADVANTAGES: dict[str, Callable[[OuterProblem, jax.Array], jax.Array]] = {
+    "first-order": lambda p, pi: first_order_advantage(
+        p.q_fn, p.batch.observations, p.batch.actions, pi
+    ),
+    "exact": lambda p, pi: exact_advantage(p.q_fn, p.batch.observations, p.batch.actions, pi),
+    "value": value_advantage,
+}
+"""``action_advantage`` -> (problem, pi(s) of the batch) -> each sample's advantage."""
 
 
 def action_term_cotangent(
@@ -295,18 +310,12 @@ def action_term_cotangent(
 ) -> jax.Array:
     """``action_term``'s addition to ``dJ/dw``: ``-c A_i / (B q_scale)`` with ``A_i`` the
     advantage (`ADVANTAGES[advantage_of]`) of sample ``i``'s action over ``pred = pi(s_i)``
-    (with ``advantage_of="value"``, ``Q(s_i, a_i) - V(s_i)`` over the critic's V instead),
-    and ``c`` the batch's ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term
-    has the spread of the weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``.
-    No gradient."""
+    (or over the critic's V, `value_advantage`), and ``c`` the batch's
+    ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term has the spread of the
+    weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``. No gradient."""
     p = problem
     obs = p.batch.observations
-    if advantage_of == "value":
-        if p.v is None:
-            raise VacoError("action_advantage=value needs the critic's V in the OuterProblem")
-        advantage = p.q_fn(obs, p.batch.actions) - p.v
-    else:
-        advantage = ADVANTAGES[advantage_of](p.q_fn, obs, p.batch.actions, pred)
+    advantage = ADVANTAGES[advantage_of](p, pred)
     state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
     c = scale * jnp.std(state_value) / (jnp.std(advantage) + 1e-12)
     return jax.lax.stop_gradient(-c * advantage / (advantage.shape[0] * p.q_scale))
