@@ -46,6 +46,11 @@
 # and +0.40, where vaco-cos's configuration gave -0.01 and the exact term +0.27. Seed 0 there:
 # vaco-val 46.3, vaco-wval 19.7 (iql-cos 37.2, vaco-cos 18.0); vaco-val seed 1 29.3 (iql-cos
 # 29.5), hopper-medium-replay seed 0 34.4 (iql-cos 41.5, vaco-cos 36.0).
+# vaco-soft is vaco-wval with the action term at half the state term's spread and
+# meta_entropy 0.5, so that its optimum is w proportional to exp(2 z(Q(s, pi)) + z(Q - V))
+# under the bound, graded rather than a threshold: of the family exp(g z(Q(s, pi)) + b z(Q - V))
+# on the four seed-0 vaco-cos critics (benchmarks/weight_families.py), members with the state
+# term at twice the advantage's weight are the ones that meet issue 19's point 3 on every tier.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -118,6 +123,15 @@ algos:
       action_term: 1.0
       action_advantage: value
       meta_use_advantage: true
+      policy_lr_schedule: cosine
+  - label: vaco-soft
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.5
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}

@@ -7,6 +7,7 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 
@@ -26,10 +27,28 @@ import pytest
         "grid",
         "signal_study",
         "pixels",
+        "weight_fit",
+        "weight_families",
     ],
 )
 def test_benchmark_modules_import(name: str) -> None:
     importlib.import_module(f"benchmarks.{name}")
+
+
+def test_weight_family_keeps_its_bound_and_judges_by_point_3s_floors() -> None:
+    from benchmarks.weight_families import family_weights, passes
+
+    rng = np.random.default_rng(0)
+    state, advantage = rng.normal(size=2000), rng.standard_exponential(2000)
+    w = family_weights(state, advantage, 4.0, 2.0, 20.0)
+    assert abs(w.mean() - 1.0) < 1e-9 and w.max() / w.min() <= 20.0 * (1 + 1e-9)
+    assert w.max() / w.min() > 19.0  # a spread this wide reaches both ends of the bound
+    flat = family_weights(state, advantage, 0.0, 1.0, 1000.0)
+    assert np.corrcoef(flat, advantage)[0, 1] > 0.5  # g = 0: a function of the advantage only
+    ranked = {"tier_shares": {"expert": 0.66, "medium": 0.34}, "pearson_episode_weight_return": 0.5}
+    assert passes(ranked)
+    assert not passes(ranked | {"tier_shares": {"expert": 0.64, "medium": 0.36}})
+    assert not passes({"tier_shares": {}, "pearson_episode_weight_return": 0.49})
 
 
 def test_gpu_benchmark_runs_tiny_on_cpu(tmp_path: Path) -> None:

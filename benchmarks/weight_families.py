@@ -1,0 +1,131 @@
+"""Issue 19, point 3: which weights, as a function of the critic's values alone, can meet the
+point's thresholds at all, and what do they give up to meet them?
+
+    python -m benchmarks.weight_families RUN [RUN ...] [--tag NAME]
+
+Each RUN is a stored VACO cell (its critic is kept; its own weights are scored beside). Over
+every transition of its dataset the family
+
+    w  proportional to  exp(clip(g z(Q(s, pi(s))) + b z(Q(s, a) - V(s)), median -+ log(r) / 2))
+
+is scored for a grid of (g, b, r): g weighs the state's value under the cell's policy, b
+IQL's advantage, z() standardises over the dataset, and r bounds any two weights' ratio as
+VACO's ``weight_ratio`` does. Both inputs are what VACO's meta network may see (the critic's
+Q and V at the sample's state and action; Q(s, pi(s)) is the objective's own value), nothing
+from other rows of the episode. ``meta_entropy`` tau with ``action_term`` c over the
+weighted states makes VACO's optimum this family at g = 1 / tau, b = c / tau.
+For each member: the expert half's share (medium-expert tiers), Pearson(episode mean weight,
+return), Pearson(weight, Q - V) inside episodes, the effective share and the top tenth's share.
+A member passes point 3 when it puts at least 65% of the weight on every medium-expert tier's
+expert half and its episode means have Pearson at least 0.5 with the return on every tier.
+Writes benchmarks/results/weight-families-TAG.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+from typing import Any
+
+import numpy as np
+
+from benchmarks.common import write_result
+from benchmarks.throughput import numpy_matmul_ceiling
+from benchmarks.weight_fit import weight_stats
+from vaco.analysis.weights import load_vaco_seed, sample_weights
+from vaco.data import device_arrays
+from vaco.errors import VacoError
+
+EXPERT_SHARE_FLOOR = 0.65
+"""Point 3: the expert half's least share of the weight on medium-expert."""
+EPISODE_PEARSON_FLOOR = 0.5
+"""Point 3: the least Pearson(episode mean weight, return) on every tier."""
+STATE_SCALES = (0.0, 0.5, 1.0, 2.0, 4.0)
+ADVANTAGE_SCALES = (0.5, 1.0, 2.0, 4.0, 8.0)
+RATIOS = (20.0, 100.0, 1000.0)
+
+
+def standardise(x: np.ndarray) -> np.ndarray:
+    return (x - x.mean()) / x.std()
+
+
+def family_weights(state: np.ndarray, advantage: np.ndarray, g: float, b: float, r: float):
+    """Mean-1 weights ``exp(g z(state) + b z(advantage))``, clipped to a ratio ``r``."""
+    logit = g * standardise(state) + b * standardise(advantage)
+    mid, half = np.median(logit), np.log(r) / 2
+    w = np.exp(np.clip(logit, mid - half, mid + half))
+    return w / w.mean()
+
+
+def passes(stats: dict[str, Any]) -> bool:
+    expert = stats["tier_shares"].get("expert")
+    ranked = stats["pearson_episode_weight_return"] >= EPISODE_PEARSON_FLOOR
+    return ranked and (expert is None or expert >= EXPERT_SHARE_FLOOR)
+
+
+def scan(run_dir: str) -> dict[str, Any]:
+    run, state, seed = load_vaco_seed(run_dir)
+    dataset = run.dataset
+    data = device_arrays(run.prep.apply(dataset))
+    rows = sample_weights(run.algo, state, data, run.algo.config.batch_size)
+    episodes = dataset.episode_ids
+    members = []
+    for g, b, r in itertools.product(STATE_SCALES, ADVANTAGE_SCALES, RATIOS):
+        w = family_weights(rows["policy_value"], rows["advantage"], g, b, r)
+        stats = weight_stats(w, rows, episodes, dataset)
+        members.append({"g": g, "b": b, "r": r, **stats, "passes": passes(stats)})
+    own = weight_stats(rows["weight"] / rows["weight"].mean(), rows, episodes, dataset)
+    return {
+        "run": run_dir,
+        "seed": seed,
+        "dataset": dataset.info.name,
+        "own": own,
+        "family": members,
+    }
+
+
+def summary_lines(tiers: list[dict[str, Any]]) -> list[str]:
+    """One line per member that passes on every tier, then the best-ordering such member."""
+    lines = []
+    for i, member in enumerate(tiers[0]["family"]):
+        cells = [t["family"][i] for t in tiers]
+        if not all(c["passes"] for c in cells):
+            continue
+        inside = min(c["pearson_advantage_inside_episodes"] for c in cells)
+        lines.append(
+            f"g {member['g']:g} b {member['b']:g} r {member['r']:g}: passes on every tier; "
+            f"least inside-episode Pearson with Q - V {inside:+.2f}, effective share "
+            + " ".join(f"{c['effective_share']:.2f}" for c in cells)
+        )
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", help="stored VACO run directories (grid cells)")
+    ap.add_argument("--tag", default=None)
+    args = ap.parse_args(argv)
+    gflops = numpy_matmul_ceiling(3)
+    print(f"host: 2048^3 matmul {gflops:.0f} GFLOP/s", flush=True)
+    try:
+        tiers = [scan(path) for path in args.runs]
+    except VacoError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for tier in tiers:
+        own = tier["own"]
+        print(
+            f"{tier['dataset']}: the cell's own weights: tiers {own['tier_shares']}, episode "
+            f"Pearson {own['pearson_episode_weight_return']:+.2f}, inside "
+            f"{own['pearson_advantage_inside_episodes']:+.2f}"
+        )
+    lines = summary_lines(tiers)
+    print("\n".join(lines) if lines else "no member passes on every tier")
+    if args.tag:
+        write_result(f"weight-families-{args.tag}", {"tiers": tiers, "matmul_gflops": gflops})
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
