@@ -103,6 +103,15 @@ algos:
     action_advantage: value
     meta_use_advantage: true
     policy_lr_schedule: cosine
+- label: vaco-soft
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 0.5
+    action_advantage: value
+    meta_use_advantage: true
+    meta_entropy: 0.5
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
