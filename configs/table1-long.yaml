@@ -15,7 +15,7 @@ datasets:
 algos:
   - {label: bc, algo: bc, options: {normalize_states: false}}
   - {label: iql, algo: iql, options: {normalize_states: false}}
-  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant}}
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long

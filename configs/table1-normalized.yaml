@@ -63,11 +63,11 @@ options: {normalize_states: true}
 algos:
   - bc
   - iql
-  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted}}
-  - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, action_term: 0.0, policy_lr_schedule: constant}}
+  - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: constant}}
   - label: vaco-r100
     algo: vaco
-    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0}
+    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0, policy_lr_schedule: constant}
   - label: vaco-cos
     algo: vaco
     options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: cosine}

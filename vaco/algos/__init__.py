@@ -77,9 +77,9 @@ ALGORITHMS: dict[str, Spec] = {
     "vaco-paper": Spec(
         "vaco.algos.vaco:VACO",
         VACOConfig,
-        {"outer_states": "data", "action_term": 0.0},
+        {"outer_states": "data", "action_term": 0.0, "policy_lr_schedule": "constant"},
         "VACO with Eq. 6 and 8 as the paper writes them (outer objective over the data's "
-        "states, no added action term)",
+        "states, no added action term, a constant learning rate)",
     ),
     "vaco-alg2": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {"schedule": "joint"}, "VACO, Algorithm 2 (joint)"

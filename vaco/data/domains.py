@@ -37,13 +37,18 @@ scores are D4RL's table, not the Minari metadata's. Adroit evaluates as recorded
 
 **Algorithm settings** (`algo_defaults`): IQL's per-domain choices (Kostrikov et al., 2021,
 Appendix B): expectile 0.9 and inverse temperature 10 for AntMaze; inverse temperature 0.5
-and policy dropout 0.1 for Kitchen and Adroit. For locomotion, VACO's outer objective
-averages over the weighted states (``outer_states="weighted"``): on the rebuilt Hopper and
-Walker2d tiers it is the one configuration whose weights rank the data (80-90% of the weight
-on medium-expert's expert half, Pearson(episode weight, return) 0.69-0.94), where the
-paper's path put under half there and ranked episodes against their returns; on the
-projectile toy, whose tiers share their states, the paper's path ranks and the weighted one
-does not (benchmarks/results/vaco-design.md). Locomotion states are standardised with the
+and policy dropout 0.1 for Kitchen and Adroit. For locomotion, VACO (every variant, through
+``family_defaults``) averages its outer objective over the weighted states
+(``outer_states="weighted"``), adds each sample's first-order advantage to its meta signal at
+the state term's spread (``action_term=1``), and decays the policy's learning rate on a cosine
+(``policy_lr_schedule="cosine"``, the official IQL code's actor schedule): the grid column
+``vaco-cos`` of benchmarks/results/table1-normalized. On the rebuilt Hopper and Walker2d
+tiers (3 seeds each, 50k updates per phase) it scored above BC on every tier and averaged
+66.0 against the previous default's 55.0 (``outer_states`` alone, 2 seeds), and its weights
+rank the data: 73-90% of the weight on medium-expert's expert half, Pearson(episode weight,
+return) 0.58-0.94 on every tier and seed (vaco-design.md). The paper's path put under half
+there and ranked episodes against their returns; on the projectile toy, whose tiers share
+their states, the paper's path ranks and the weighted one does not. Locomotion states are standardised with the
 dataset's mean and std for every algorithm (``normalize_states``), as CORL's BC, TD3+BC, IQL
 and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k updates scored 5.6 and
 34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2 and 95.7 with them
@@ -89,6 +94,10 @@ class Domain:
     """Episode limit of the evaluation environment; None: the environment's own."""
     algo_defaults: dict[str, Any] = field(default_factory=dict)
     """Algorithm config fields set for this domain unless a run sets them."""
+    family_defaults: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """Fields set for one family of algorithms only, keyed by the family's base name: every
+    algorithm with that name's config class (``vaco``: each VACO variant, whose own preset
+    still wins). They override `algo_defaults` where both set a field."""
     eval_episodes: int = 10
     paper_seeds: int = 5
     success: SuccessMetric = "none"
@@ -101,7 +110,11 @@ DOMAINS: dict[str, Domain] = {
     "generic": Domain("generic"),
     "projectile": Domain("projectile", algo_defaults={"action_term": 1.0}),
     "locomotion": Domain(
-        "locomotion", algo_defaults={"outer_states": "weighted", "normalize_states": True}
+        "locomotion",
+        algo_defaults={"normalize_states": True},
+        family_defaults={
+            "vaco": {"outer_states": "weighted", "action_term": 1.0, "policy_lr_schedule": "cosine"}
+        },
     ),
     "antmaze": Domain(
         "antmaze",

@@ -67,6 +67,18 @@ directories of processes mode (`vaco.loop.parallel`): a worker's run config and 
 and its mark that its loop finished."""
 
 
+def domain_defaults(domain: Domain, algo: str) -> dict[str, Any]:
+    """The settings ``domain`` gives algorithm ``algo``: its `Domain.algo_defaults`, then
+    those of the family in `Domain.family_defaults` that shares ``algo``'s config class."""
+    defaults = dict(domain.algo_defaults)
+    if algo in ALGORITHMS:
+        own = ALGORITHMS[algo].config_cls
+        for family, options in domain.family_defaults.items():
+            if ALGORITHMS[family].config_cls is own:
+                defaults |= options
+    return defaults
+
+
 @dataclass(frozen=True)
 class RunDir:
     """A run directory's files by name (`RUN_FILES`)."""
@@ -192,7 +204,9 @@ class Run:
             bounds = (low, high)
         fields = field_names(config.algo) if config.algo in ALGORITHMS else set()
         preset = ALGORITHMS[config.algo].preset if config.algo in ALGORITHMS else {}
-        defaults = self.domain.algo_defaults if domain_options is None else domain_options
+        defaults = (
+            domain_defaults(self.domain, config.algo) if domain_options is None else domain_options
+        )
         self.domain_options = {  # the run's own options and a named variant's preset win
             k: v
             for k, v in defaults.items()

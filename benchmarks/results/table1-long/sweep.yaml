@@ -5,14 +5,19 @@ datasets:
 algos:
 - label: bc
   algo: bc
-  options: {}
+  options:
+    normalize_states: false
 - label: iql
   algo: iql
-  options: {}
+  options:
+    normalize_states: false
 - label: vaco-wstates
   algo: vaco
   options:
     outer_states: weighted
+    normalize_states: false
+    action_term: 0.0
+    policy_lr_schedule: constant
 seeds:
 - 0
 - 1

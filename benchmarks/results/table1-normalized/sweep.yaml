@@ -19,17 +19,21 @@ algos:
   algo: vaco
   options:
     outer_states: weighted
+    action_term: 0.0
+    policy_lr_schedule: constant
 - label: vaco-action
   algo: vaco
   options:
     outer_states: weighted
     action_term: 1.0
+    policy_lr_schedule: constant
 - label: vaco-r100
   algo: vaco
   options:
     outer_states: weighted
     action_term: 1.0
     weight_ratio: 100.0
+    policy_lr_schedule: constant
 - label: vaco-cos
   algo: vaco
   options:

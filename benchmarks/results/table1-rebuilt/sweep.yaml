@@ -11,21 +11,29 @@ datasets:
 algos:
 - label: bc
   algo: bc
-  options: {}
+  options:
+    normalize_states: false
 - label: td3bc
   algo: td3bc
   options: {}
 - label: iql
   algo: iql
-  options: {}
+  options:
+    normalize_states: false
 - label: vaco
   algo: vaco
   options:
     outer_states: data
+    normalize_states: false
+    action_term: 0.0
+    policy_lr_schedule: constant
 - label: vaco-wstates
   algo: vaco
   options:
     outer_states: weighted
+    normalize_states: false
+    action_term: 0.0
+    policy_lr_schedule: constant
 seeds:
 - 0
 - 1
