@@ -48,13 +48,14 @@ tiers (3 seeds each, 50k updates per phase) it scored above BC on every tier and
 rank the data: 73-90% of the weight on medium-expert's expert half, Pearson(episode weight,
 return) 0.58-0.94 on every tier and seed (vaco-design.md). The paper's path put under half
 there and ranked episodes against their returns; on the projectile toy, whose tiers share
-their states, the paper's path ranks and the weighted one does not. Locomotion states are standardised with the
-dataset's mean and std for every algorithm (``normalize_states``), as CORL's BC, TD3+BC, IQL
-and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k updates scored 5.6 and
-34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2 and 95.7 with them
-standardised (seed 0, 50 final episodes; benchmarks/results/table1-normalized). Grids begun
-on raw states pin ``normalize_states: false`` in their configs. These settings apply to
-every algorithm whose config has the field (dropout: IQL's only), unless the run sets it or a
+their states, the paper's path ranks and the weighted one does not. Locomotion states are
+standardised with the dataset's mean and std for every algorithm (``normalize_states``), as
+CORL's BC, TD3+BC, IQL and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k
+updates scored 5.6 and 34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2
+and 95.7 with them standardised (seed 0, 50 final episodes;
+benchmarks/results/table1-normalized). Grids begun on raw states pin ``normalize_states:
+false`` in their configs. ``algo_defaults`` apply to every algorithm whose config has the
+field (dropout: IQL's only), ``family_defaults`` to one family's, unless the run sets it or a
 named variant's preset does (``vaco-paper`` keeps the paper's path everywhere).
 On the projectile toy VACO adds each sample's first-order advantage to its meta signal
 (``action_term=1``): the demo's VACO rose from 97.77 ± 1.33 to 99.08 ± 0.79 (IQL 99.73 ± 0.24),
