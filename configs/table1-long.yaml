@@ -9,6 +9,10 @@
 # normalize_states: false (and VACO's outer_states) so that a rerun repeats them; TD3+BC
 # standardises states as it always did. configs/table1-normalized.yaml is the same protocol
 # with states standardised, the locomotion default since.
+# bc-n, iql-n and vaco-cos are the same check with today's locomotion defaults, pinned so that a
+# rerun repeats them: states standardised for all three, and VACO as vaco-cos (outer_states
+# weighted, action_term 1, a cosine policy learning rate; configs/table1-normalized.yaml), the
+# locomotion default since 41b3a62. BC and IQL keep their own default constant rate.
 name: table1-long
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
@@ -16,6 +20,15 @@ algos:
   - {label: bc, algo: bc, options: {normalize_states: false}}
   - {label: iql, algo: iql, options: {normalize_states: false}}
   - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant}}
+  - {label: bc-n, algo: bc, options: {normalize_states: true, policy_lr_schedule: constant}}
+  - {label: iql-n, algo: iql, options: {normalize_states: true, policy_lr_schedule: constant}}
+  - label: vaco-cos
+    algo: vaco
+    options:
+      normalize_states: true
+      outer_states: weighted
+      action_term: 1.0
+      policy_lr_schedule: cosine
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long
