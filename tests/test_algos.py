@@ -26,7 +26,12 @@ from vaco.algos.vaco import (
     with_action_term,
 )
 from vaco.algos.value import expectile_loss, td_target, twin_q_loss
-from vaco.algos.weighted import WeightedBC, floor_to_ratio, value_weights
+from vaco.algos.weighted import (
+    WeightedBC,
+    floor_to_ratio,
+    state_advantage_weights,
+    value_weights,
+)
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, Policy, TwinQ
@@ -64,8 +69,21 @@ def test_awr_and_value_weights() -> None:
     assert np.allclose(w, [np.exp(3.0), 1.0, 100.0], rtol=1e-6)
     assert np.allclose(value_weights(jnp.array([1.0, -1.0, 2.0]), 100.0), [0.75, 0.0, 1.5])
     assert np.allclose(floor_to_ratio(w, 100.0, 20.0), [np.exp(3.0), 5.0, 100.0], rtol=1e-6)
-    with pytest.raises(VacoError, match="weighting=awr"):
+    with pytest.raises(VacoError, match="awr and state-advantage"):
         WeightedBC(WeightedBCConfig(weighting="value", weight_ratio=20.0), 3, 1)
+
+
+def test_state_advantage_weights_rank_states_and_actions_within_their_bound() -> None:
+    v = jnp.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    adv = jnp.array([1.0, 1.0, -1.0, 0.0, 0.0])
+    w = np.asarray(state_advantage_weights(v, adv, 2.0, 1.0, 0.0))
+    z = lambda x: (x - x.mean()) / x.std()  # noqa: E731
+    expected = np.exp(2.0 * z(np.asarray(v)) + z(np.asarray(adv)))
+    assert np.allclose(w, expected / expected.mean(), rtol=1e-5)
+    bounded = np.asarray(state_advantage_weights(v, adv, 4.0, 4.0, 20.0))
+    assert bounded.mean() == pytest.approx(1.0) and bounded.max() / bounded.min() <= 20.0 + 1e-3
+    assert bounded.max() / bounded.min() == pytest.approx(20.0, rel=1e-4)  # the bound binds
+    assert np.all(np.diff(np.asarray(state_advantage_weights(v, 0 * adv, 1.0, 1.0, 0.0))) > 0)
 
 
 def test_td3_actor_losses() -> None:

@@ -71,6 +71,12 @@ ALGORITHMS: dict[str, Spec] = {
         {"weighting": "awr"},
         "BC weighted by AWR, frozen IQL critic",
     ),
+    "bc-state-adv": Spec(
+        "vaco.algos.weighted:WeightedBC",
+        WeightedBCConfig,
+        {"weighting": "state-advantage", "weight_ratio": 20.0},
+        "BC weighted by exp(2 z(V) + z(Q - V)) within a ratio 20, frozen IQL critic",
+    ),
     "vaco": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {}, "VACO, Algorithm 1 (value phase, then bi-level)"
     ),

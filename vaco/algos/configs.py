@@ -283,14 +283,19 @@ class VACOConfig(ValueConfig):
 class WeightedBCConfig(ValueConfig):
     """BC weighted by a fixed heuristic of a frozen IQL critic."""
 
-    weighting: Literal["value", "awr"] = doc(
-        "heuristic: value (Q / mean|Q|) or awr (exp(beta * A))", "awr"
+    weighting: Literal["value", "awr", "state-advantage"] = doc(
+        "heuristic: value (Q / mean|Q|), awr (exp(beta * A)) or state-advantage "
+        "(exp(state_scale z(V) + advantage_scale z(A)) over the batch)",
+        "awr",
     )
     beta: float = doc("inverse temperature of AWR weights", 3.0)
-    max_weight: float = doc("clip of the weights", 100.0)
+    max_weight: float = doc("clip of the AWR and value weights", 100.0)
     weight_ratio: float = doc(
-        "largest ratio between two weights: a floor of max_weight / weight_ratio, as VACO's "
-        "bounded meta output (0: no floor)",
+        "largest ratio between two weights, as VACO's bounded meta output: for awr a floor "
+        "of max_weight / weight_ratio, for state-advantage a clip of the exponent to the "
+        "batch median -+ log(weight_ratio) / 2 (0: no bound)",
         0.0,
     )
+    state_scale: float = doc("state-advantage: the weight of z(V(s)) in the exponent", 2.0)
+    advantage_scale: float = doc("state-advantage: the weight of z(Q - V) in the exponent", 1.0)
     value_steps: int = doc("value-phase steps K1; 0 means as many as the policy steps", 0)

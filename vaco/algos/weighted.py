@@ -8,6 +8,12 @@ Eq. 5 with fixed heuristic weights instead of a learned meta network:
   larger values get larger weights. The paper does not spell the formula out; this is our
   reading of "the reciprocal of value as weight (13)".
 - ``awr``: IQL's advantage weights ``min(exp(beta * (Q - V)), max_weight)``.
+- ``state-advantage``: ``exp(state_scale z(V) + advantage_scale z(Q - V))``, z() standardising
+  over the batch, the exponent clipped to the batch median +- log(weight_ratio) / 2 and the
+  weights scaled to mean 1, as VACO's are. It ranks states by their value as well as the
+  actions at a state: the family that benchmarks/weight_families.py scores against issue 19's
+  point 3, applied as it is, so a member's score is known apart from how well VACO's meta
+  network learns it.
 
 With ``weight_ratio`` r the weights are also floored at ``max_weight / r``, so no two differ
 by more than r, the bound VACO's meta network works under (``VACOConfig.weight_ratio``): the
@@ -33,6 +39,23 @@ def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
     return jax.lax.stop_gradient(jnp.clip(q * scale, 0.0, max_weight))
 
 
+def standardise(x: jax.Array) -> jax.Array:
+    return (x - jnp.mean(x)) / (jnp.std(x) + 1e-8)
+
+
+def state_advantage_weights(
+    v: jax.Array, advantage: jax.Array, state_scale: float, advantage_scale: float, ratio: float
+) -> jax.Array:
+    """Mean-1 weights ``exp(state_scale z(v) + advantage_scale z(advantage))`` over the batch,
+    any two within a factor ``ratio`` (0: unbounded), with no gradient."""
+    logit = state_scale * standardise(v) + advantage_scale * standardise(advantage)
+    if ratio:
+        mid, half = jnp.median(logit), jnp.log(ratio) / 2
+        logit = jnp.clip(logit, mid - half, mid + half)
+    weights = jnp.exp(logit - jnp.max(logit))
+    return jax.lax.stop_gradient(weights / jnp.mean(weights))
+
+
 def floor_to_ratio(weights: jax.Array, max_weight: float, ratio: float) -> jax.Array:
     """``max(weights, max_weight / ratio)``: weights clipped at ``max_weight`` then differ by
     at most ``ratio``."""
@@ -48,8 +71,10 @@ class WeightedBC(ValueAndPolicy):
     def __init__(self, config: WeightedBCConfig, obs_dim: int, act_dim: int) -> None:
         if config.weight_ratio and config.weight_ratio <= 1.0:
             raise VacoError(f"weight_ratio must be 0 or above 1 (got {config.weight_ratio})")
-        if config.weight_ratio and config.weighting != "awr":
-            raise VacoError("weight_ratio floors AWR weights; use it with weighting=awr")
+        if config.weight_ratio and config.weighting == "value":
+            raise VacoError(
+                "weight_ratio bounds awr and state-advantage weights; use it with one of them"
+            )
         super().__init__(config, obs_dim, act_dim)
         self.config = config
 
@@ -60,10 +85,13 @@ class WeightedBC(ValueAndPolicy):
         cfg = self.config
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
         if cfg.weighting == "value":
-            weights = value_weights(q, cfg.max_weight)
-        else:
-            v = self.value.value.apply(state.critic.v.params, batch.observations)
-            weights = awr_weights(q - v, cfg.beta, cfg.max_weight)
+            return value_weights(q, cfg.max_weight)
+        v = self.value.value.apply(state.critic.v.params, batch.observations)
+        if cfg.weighting == "state-advantage":
+            return state_advantage_weights(
+                v, q - v, cfg.state_scale, cfg.advantage_scale, cfg.weight_ratio
+            )
+        weights = awr_weights(q - v, cfg.beta, cfg.max_weight)
         if cfg.weight_ratio:
             weights = floor_to_ratio(weights, cfg.max_weight, cfg.weight_ratio)
         return weights
