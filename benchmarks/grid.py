@@ -7,7 +7,10 @@ The grid's output directory (the config's ``out``, under benchmarks/results/) is
 git. Before training, every dataset the selected cells train on that is missing and is one
 of the zoo's tiers (``datasets/Hopper-v5-medium-expert.hdf5``) is recorded at the zoo's
 default size, as ``vaco data record hopper-medium-expert-v5`` records it (the same seed
-gives the same bytes on any x86-64 CPU with AVX2, `vaco.blas`), and a dataset that differs
+gives the same bytes on any x86-64 CPU with AVX2, `vaco.blas`); a missing
+``NAME-bestNN.hdf5`` is NAME.hdf5's best NN% of episodes by return, as ``vaco data filter
+NAME.hdf5 NAME-bestNN.hdf5 --best 0.NN`` writes it (NAME recorded first if it is a zoo
+tier that is missing). A dataset that differs
 from the one the committed cells trained on (their dataset.json) stops the grid before it
 runs a cell. Then `vaco.sweep.run_sweep` runs the cells that have no result.json, so a grid
 started on a fresh clone skips the committed cells and continues where the last machine
@@ -36,6 +39,7 @@ from vaco.sweep import Cell, SweepConfig, run_sweep
 COMMITTED = ("result.json", "config.yaml", "dataset.json", "metrics.jsonl", "cell.yaml")
 """A finished cell's files that are committed; everything else in its directory is not."""
 _ZOO_FILE = re.compile(r"(?P<env>[A-Za-z0-9]+)-v(?P<v>\d+)-(?P<tier>[a-z-]+)\.hdf5")
+_BEST_FILE = re.compile(r"(?P<source>.+)-best(?P<percent>\d{1,3})\.hdf5")
 
 
 def zoo_name(path: Path) -> str | None:
@@ -53,24 +57,47 @@ def used_datasets(sweep: SweepConfig, select: Callable[[Cell], bool] | None) -> 
 
 def record_missing(sweep: SweepConfig, select: Callable[[Cell], bool] | None = None) -> None:
     """Record each missing dataset of the selected cells that names a zoo tier
-    (ENV-vN-TIER.hdf5)."""
+    (ENV-vN-TIER.hdf5), and filter each missing ENV-vN-TIER-bestNN.hdf5 from its tier."""
+    for spec in used_datasets(sweep, select):
+        path = Path(spec)
+        best = _BEST_FILE.fullmatch(path.name)
+        if best is None:
+            record_tier(path)
+        elif not path.exists():
+            source = path.with_name(f"{best['source']}.hdf5")
+            record_tier(source)
+            write_best(source, path, int(best["percent"]) / 100)
+
+
+def record_tier(path: Path) -> None:
+    """Record ``path`` from the zoo if it is missing and names a zoo tier."""
     from vaco.cli import print_recorded
     from vaco.data import write_hdf5
     from vaco.recording import zoo
 
-    for spec in used_datasets(sweep, select):
-        path = Path(spec)
-        name = zoo_name(path)
-        if path.exists() or name is None:
-            continue
-        parsed = zoo.parse_name(name)
-        if parsed is None:
-            continue
-        t0 = time.perf_counter()
-        dataset = zoo.rebuild(*parsed)
-        write_hdf5(dataset, path)
-        print(f"recorded {name} in {time.perf_counter() - t0:.0f} s", flush=True)
-        print_recorded(path, dataset)
+    name = zoo_name(path)
+    if path.exists() or name is None:
+        return
+    parsed = zoo.parse_name(name)
+    if parsed is None:
+        return
+    t0 = time.perf_counter()
+    dataset = zoo.rebuild(*parsed)
+    write_hdf5(dataset, path)
+    print(f"recorded {name} in {time.perf_counter() - t0:.0f} s", flush=True)
+    print_recorded(path, dataset)
+
+
+def write_best(source: Path, path: Path, fraction: float) -> None:
+    """Write ``source``'s best ``fraction`` of episodes by return to ``path``."""
+    from vaco.cli import print_recorded
+    from vaco.data import load_dataset, write_hdf5
+    from vaco.data.dataset import best_episodes
+
+    if not source.exists():
+        raise VacoError(f"{path} is filtered from {source}, which is missing; record it first")
+    kept = best_episodes(load_dataset(str(source)), fraction)
+    print_recorded(write_hdf5(kept, path), kept)
 
 
 SAME_DATA = ("transitions", "episodes", "return_mean")

@@ -1,7 +1,7 @@
 """Issue 19, point 3: which weights, as a function of the critic's values alone, can meet the
 point's thresholds at all, and what do they give up to meet them?
 
-    python -m benchmarks.weight_families RUN [RUN ...] [--tag NAME]
+    python -m benchmarks.weight_families RUN [RUN ...] [--state policy|value] [--tag NAME]
 
 Each RUN is a stored VACO cell (its critic is kept; its own weights are scored beside). Over
 every transition of its dataset the family
@@ -13,7 +13,9 @@ IQL's advantage, z() standardises over the dataset, and r bounds any two weights
 VACO's ``weight_ratio`` does. Both inputs are what VACO's meta network may see (the critic's
 Q and V at the sample's state and action; Q(s, pi(s)) is the objective's own value), nothing
 from other rows of the episode. ``meta_entropy`` tau with ``action_term`` c over the
-weighted states makes VACO's optimum this family at g = 1 / tau, b = c / tau.
+weighted states makes VACO's optimum this family at g = 1 / tau, b = c / tau. With
+``--state value`` the state's value is the critic's V(s) instead of Q(s, pi(s)): the input of
+``bc-state-adv`` (vaco/algos/weighted.py), which applies a member as it is, on a frozen critic.
 For each member: the expert half's share (medium-expert tiers), Pearson(episode mean weight,
 return), Pearson(weight, Q - V) inside episodes, the effective share and the top tenth's share.
 A member passes point 3 when it puts at least 65% of the weight on every medium-expert tier's
@@ -28,11 +30,13 @@ import itertools
 import sys
 from typing import Any
 
+import jax.numpy as jnp
 import numpy as np
 
 from benchmarks.common import write_result
 from benchmarks.throughput import numpy_matmul_ceiling
 from benchmarks.weight_fit import weight_stats
+from vaco.algos.weighted import state_advantage_weights
 from vaco.analysis.weights import load_vaco_seed, sample_weights
 from vaco.data import device_arrays
 from vaco.errors import VacoError
@@ -46,16 +50,11 @@ ADVANTAGE_SCALES = (0.5, 1.0, 2.0, 4.0, 8.0)
 RATIOS = (20.0, 100.0, 1000.0)
 
 
-def standardise(x: np.ndarray) -> np.ndarray:
-    return (x - x.mean()) / x.std()
-
-
 def family_weights(state: np.ndarray, advantage: np.ndarray, g: float, b: float, r: float):
-    """Mean-1 weights ``exp(g z(state) + b z(advantage))``, clipped to a ratio ``r``."""
-    logit = g * standardise(state) + b * standardise(advantage)
-    mid, half = np.median(logit), np.log(r) / 2
-    w = np.exp(np.clip(logit, mid - half, mid + half))
-    return w / w.mean()
+    """Mean-1 weights ``exp(g z(state) + b z(advantage))``, clipped to a ratio ``r``: the
+    weights `bc-state-adv` trains with on a batch (`state_advantage_weights`), over all rows."""
+    w = state_advantage_weights(jnp.asarray(state), jnp.asarray(advantage), g, b, r)
+    return np.asarray(w, dtype=np.float64)
 
 
 def passes(stats: dict[str, Any]) -> bool:
@@ -64,15 +63,20 @@ def passes(stats: dict[str, Any]) -> bool:
     return ranked and (expert is None or expert >= EXPERT_SHARE_FLOOR)
 
 
-def scan(run_dir: str) -> dict[str, Any]:
+STATE_INPUTS = ("policy", "value")
+"""The state's value in the family: Q(s, pi(s)) under the cell's policy, or the critic's V(s)."""
+
+
+def scan(run_dir: str, state_input: str = "policy") -> dict[str, Any]:
     run, state, seed = load_vaco_seed(run_dir)
     dataset = run.dataset
     data = device_arrays(run.prep.apply(dataset))
     rows = sample_weights(run.algo, state, data, run.algo.config.batch_size)
     episodes = dataset.episode_ids
+    value = rows["policy_value"] if state_input == "policy" else rows["q"] - rows["advantage"]
     members = []
     for g, b, r in itertools.product(STATE_SCALES, ADVANTAGE_SCALES, RATIOS):
-        w = family_weights(rows["policy_value"], rows["advantage"], g, b, r)
+        w = family_weights(value, rows["advantage"], g, b, r)
         stats = weight_stats(w, rows, episodes, dataset)
         members.append({"g": g, "b": b, "r": r, **stats, "passes": passes(stats)})
     own = weight_stats(rows["weight"] / rows["weight"].mean(), rows, episodes, dataset)
@@ -80,6 +84,7 @@ def scan(run_dir: str) -> dict[str, Any]:
         "run": run_dir,
         "seed": seed,
         "dataset": dataset.info.name,
+        "state_input": state_input,
         "own": own,
         "family": members,
     }
@@ -104,12 +109,15 @@ def summary_lines(tiers: list[dict[str, Any]]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", help="stored VACO run directories (grid cells)")
+    ap.add_argument(
+        "--state", choices=STATE_INPUTS, default="policy", help="the state's value in the family"
+    )
     ap.add_argument("--tag", default=None)
     args = ap.parse_args(argv)
     gflops = numpy_matmul_ceiling(3)
     print(f"host: 2048^3 matmul {gflops:.0f} GFLOP/s", flush=True)
     try:
-        tiers = [scan(path) for path in args.runs]
+        tiers = [scan(path, args.state) for path in args.runs]
     except VacoError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -41,7 +41,7 @@ def test_weight_family_keeps_its_bound_and_judges_by_point_3s_floors() -> None:
     rng = np.random.default_rng(0)
     state, advantage = rng.normal(size=2000), rng.standard_exponential(2000)
     w = family_weights(state, advantage, 4.0, 2.0, 20.0)
-    assert abs(w.mean() - 1.0) < 1e-9 and w.max() / w.min() <= 20.0 * (1 + 1e-9)
+    assert abs(w.mean() - 1.0) < 1e-5 and w.max() / w.min() <= 20.0 * (1 + 1e-5)
     assert w.max() / w.min() > 19.0  # a spread this wide reaches both ends of the bound
     flat = family_weights(state, advantage, 0.0, 1.0, 1000.0)
     assert np.corrcoef(flat, advantage)[0, 1] > 0.5  # g = 0: a function of the advantage only
@@ -209,6 +209,31 @@ def test_grid_stops_on_a_dataset_that_is_not_the_committed_cells_one(
     assert len(err.splitlines()) == 1 and "is not the recording the committed cells" in err
     assert f"episodes {summary['episodes']} against {summary['episodes'] + 13}" in err
     assert not (tmp_path / "out" / "toy" / "bc" / "seed1").exists()
+
+
+def test_grid_filters_a_missing_best_episodes_file_from_its_tier(tmp_path: Path) -> None:
+    from benchmarks.grid import record_missing
+    from vaco.data import load_dataset, write_hdf5
+    from vaco.errors import VacoError
+    from vaco.sweep import SweepConfig
+
+    source = load_dataset("projectile")
+    write_hdf5(source, tmp_path / "toy.hdf5")
+    best = tmp_path / "toy-best20.hdf5"
+    record_missing(
+        SweepConfig.from_dict({"name": "g", "datasets": [str(best)], "algos": ["bc"], "seeds": [0]})
+    )
+    kept = load_dataset(str(best))
+    assert kept.n_episodes == int(0.2 * source.n_episodes)
+    assert kept.episode_returns.min() >= np.quantile(source.episode_returns, 0.79)
+    orphan = {
+        "name": "g",
+        "datasets": [str(tmp_path / "gone-best10.hdf5")],
+        "algos": ["bc"],
+        "seeds": [0],
+    }
+    with pytest.raises(VacoError, match="which is missing; record it first"):
+        record_missing(SweepConfig.from_dict(orphan))
 
 
 def test_blas_kernels_are_pinned_before_numpy_loads(monkeypatch: pytest.MonkeyPatch) -> None:

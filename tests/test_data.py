@@ -399,3 +399,30 @@ def test_record_sac_tiers_tiny(
             ds.info.ref_max_score,
         )
     assert len(list((tmp_path / "d" / "behaviour" / "snapshots").glob("step*.npz"))) >= 2
+
+
+def test_filter_keeps_the_best_episodes_whole(
+    tmp_path: Path, d4rl_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "best.hdf5"  # returns 4, 4 and 15 over episodes of 4, 2 and 5 steps
+    assert main(["data", "filter", str(d4rl_file), str(out), "--best", "0.67"]) == 0
+    assert "next_observations continue 1.0000" in capsys.readouterr().out
+    kept = read_hdf5(out)  # the tie at the cut keeps the earlier episode
+    assert kept.episode_returns.tolist() == [4.0, 15.0] and kept.episode_lengths.tolist() == [4, 5]
+    assert kept.observations[:, 0].tolist() == [0, 1, 2, 3, 200, 201, 202, 203, 204]
+    assert kept.next_observations[:3, 0].tolist() == [1, 2, 3]
+    assert kept.terminals.nonzero()[0].tolist() == [3, 8]
+    assert kept.info.extra["best_episodes"] == {"fraction": 0.67, "episodes": 2, "of": 3}
+    assert (
+        main(["data", "filter", str(d4rl_file), str(tmp_path / "one.hdf5"), "--best", "0.1"]) == 0
+    )
+    assert read_hdf5(tmp_path / "one.hdf5").episode_returns.tolist() == [15.0]
+    for args, message in [
+        (["--best", "0"], "must be in (0, 1]"),
+        (["--best", "0.5", "--", str(tmp_path / "x.npz")], "must be an .hdf5 file"),
+    ]:
+        target = [] if "--" in args else [str(tmp_path / "bad.hdf5")]
+        assert main(["data", "filter", str(d4rl_file), *target, *args]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "bad.hdf5").exists() and not (tmp_path / "x.npz").exists()

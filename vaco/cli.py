@@ -400,6 +400,36 @@ class Score:
 
 
 @dataclass
+class Filter:
+    """Keep a dataset's best episodes by return and write them as a D4RL-layout hdf5 file: the
+    data of 10% BC (``vaco train bc --dataset OUT``)."""
+
+    spec: tyro.conf.Positional[str]
+    """An hdf5 path, a Minari id or a built-in name (state observations)."""
+    out: tyro.conf.Positional[str]
+    """The hdf5 file to write."""
+    best: float = 0.1
+    """Fraction of the episodes to keep, those of highest undiscounted return."""
+    no_download: Flag = False
+    """Never download Minari data."""
+
+    def main(self) -> int:
+        from vaco.data import Dataset, write_hdf5
+        from vaco.data.dataset import best_episodes
+        from vaco.data.sources import load_any
+
+        out = Path(self.out)
+        if out.suffix not in (".hdf5", ".h5"):
+            raise VacoError(f"{out}: the output must be an .hdf5 file; name it OUT.hdf5")
+        dataset = load_any(self.spec, download=not self.no_download)
+        if not isinstance(dataset, Dataset):
+            raise VacoError(f"{self.spec}: only datasets of state observations can be filtered")
+        kept = best_episodes(dataset, self.best)
+        print_recorded(write_hdf5(kept, out), kept)
+        return 0
+
+
+@dataclass
 class Record:
     """Record a D4RL-layout dataset in a Gymnasium environment."""
 
@@ -643,9 +673,15 @@ class Zoo:
 
 @dataclass
 class Data:
-    """Inspect and record datasets."""
+    """Inspect, record and filter datasets."""
 
-    command: sub(Info, "info") | sub(Record, "record") | sub(Score, "score") | sub(Zoo, "zoo")  # type: ignore[valid-type]
+    command: (
+        sub(Info, "info")  # type: ignore[valid-type]
+        | sub(Record, "record")  # type: ignore[valid-type]
+        | sub(Filter, "filter")  # type: ignore[valid-type]
+        | sub(Score, "score")  # type: ignore[valid-type]
+        | sub(Zoo, "zoo")  # type: ignore[valid-type]
+    )
 
     def main(self) -> int:
         return int(self.command.main())

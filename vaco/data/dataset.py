@@ -159,6 +159,30 @@ class Dataset(Episodes):
         return self.summarize({"obs_dim": self.obs_dim})
 
 
+def best_episodes(dataset: Dataset, fraction: float) -> Dataset:
+    """The episodes of ``dataset`` with the highest undiscounted returns, ``fraction`` of them
+    (at least one), in their original order: the data of "10% BC" (CORL's any_percent_bc at
+    discount 1, the Decision Transformer paper's %BC). Ties at the cut keep the earlier
+    episode. ``info.extra`` records where the rows came from."""
+    if not 0.0 < fraction <= 1.0:
+        raise VacoError(f"the fraction of episodes to keep must be in (0, 1] (got {fraction})")
+    returns = dataset.episode_returns
+    count = max(1, int(fraction * len(returns)))
+    keep = np.sort(np.argsort(-returns, kind="stable")[:count])
+    rows = np.isin(dataset.episode_ids, keep)
+    lengths = dataset.episode_lengths[keep]
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    extra = {
+        **dataset.info.extra,
+        "filtered_from": dataset.info.name,
+        "best_episodes": {"fraction": fraction, "episodes": count, "of": len(returns)},
+    }
+    arrays = {key: getattr(dataset, key)[rows] for key in TRANSITION_KEYS}
+    return dataset.replace(
+        **arrays, episode_starts=starts, info=dataclasses.replace(dataset.info, extra=extra)
+    )
+
+
 def validate_arrays(name: str, arrays: dict[str, np.ndarray]) -> None:
     """Check shapes, lengths and finiteness; raise a one-line `VacoError` on the first problem."""
     obs, act = arrays["observations"], arrays["actions"]
