@@ -17,7 +17,8 @@ weighted states makes VACO's optimum this family at g = 1 / tau, b = c / tau. Wi
 ``--state value`` the state's value is the critic's V(s) instead of Q(s, pi(s)): the input of
 ``bc-state-adv`` (vaco/algos/weighted.py), which applies a member as it is, on a frozen critic.
 For each member: the expert half's share (medium-expert tiers), Pearson(episode mean weight,
-return), Pearson(weight, Q - V) inside episodes, the effective share and the top tenth's share.
+return), Pearson(weight, Q - V) inside episodes, the effective share, the top tenth's share
+and the share on the best tenth of episodes by return (10% BC's rows).
 A member passes point 3 when it puts at least 65% of the weight on every medium-expert tier's
 expert half and its episode means have Pearson at least 0.5 with the return on every tier.
 Writes benchmarks/results/weight-families-TAG.json.

@@ -13,8 +13,8 @@ trains the fresh policy by plain BC for N steps (its optimiser restarted after).
 ``--every`` steps, over every transition of the dataset: the weights' quantiles,
 Pearson(weight, Q - V) over all rows and inside episodes (each episode's mean taken out),
 Pearson(weight, Q(s, pi(s))), Pearson(episode mean weight, return), the effective share,
-the top tenth's share of the weight and each behaviour tier's share (medium-expert
-mixtures); the same for IQL's ``exp(3 A)`` on the critic once.
+the top tenth's share of the weight, the share on the best tenth of episodes by return (the
+rows 10% BC trains on) and each behaviour tier's share (medium-expert mixtures); the same for IQL's ``exp(3 A)`` on the critic once.
 Writes benchmarks/results/weight-fit-TAG.json.
 """
 
@@ -46,6 +46,7 @@ from vaco.analysis.scoring import (
 from vaco.analysis.weights import load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
+from vaco.data.dataset import best_episode_ids
 from vaco.data.sampling import sample_batch
 from vaco.errors import VacoError
 from vaco.loop.diagnostics import weight_shares
@@ -66,6 +67,8 @@ def weight_stats(
     weight: np.ndarray, rows: dict[str, np.ndarray], episodes: np.ndarray, dataset: Any
 ) -> dict[str, Any]:
     ep_weight = np.bincount(episodes, weights=weight) / dataset.episode_lengths
+    # the rows 10% BC trains on (`vaco data filter --best 0.1`): ranking by return at its best
+    best_rows = np.isin(episodes, best_episode_ids(dataset.episode_returns, 0.1))
     tiers = row_tiers(dataset)
     return {
         "tier_shares": {} if tiers is None else weight_shares(weight, tiers),
@@ -78,6 +81,7 @@ def weight_stats(
         "pearson_episode_weight_return": pearson(ep_weight, dataset.episode_returns),
         "effective_share": effective_share(weight),
         "top_tenth_share": top_share(weight),
+        "best_tenth_episodes_share": float(weight[best_rows].sum() / weight.sum()),
     }
 
 

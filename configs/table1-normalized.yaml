@@ -51,6 +51,11 @@
 # under the bound, graded rather than a threshold: of the family exp(g z(Q(s, pi)) + b z(Q - V))
 # on the four seed-0 vaco-cos critics (benchmarks/weight_families.py), members with the state
 # term at twice the advantage's weight are the ones that meet issue 19's point 3 on every tier.
+# vaco-sharp is vaco-soft aimed at g 4, b 2 within a ratio 1000 (meta_entropy 0.25,
+# action_term 0.5, weight_ratio 1000): that member, applied as it is on a frozen critic
+# (bc-state-adv, configs/table1-weights.yaml), scored 27.0 on walker2d-medium-replay seed 0
+# (last-3 32.3; iql-cos 37.2 and 34.6) where g 2 b 1 r 20, vaco-soft's target, scored 21.0,
+# and it meets point 3 on the four seed-0 critics.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -132,6 +137,16 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       meta_entropy: 0.5
+      policy_lr_schedule: cosine
+  - label: vaco-sharp
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.25
+      weight_ratio: 1000.0
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}

@@ -159,16 +159,23 @@ class Dataset(Episodes):
         return self.summarize({"obs_dim": self.obs_dim})
 
 
+def best_episode_ids(returns: np.ndarray, fraction: float) -> np.ndarray:
+    """The indices, in order, of the ``fraction`` (at least one) of episodes with the highest
+    ``returns``; ties at the cut keep the earlier episode."""
+    if not 0.0 < fraction <= 1.0:
+        raise VacoError(f"the fraction of episodes to keep must be in (0, 1] (got {fraction})")
+    count = max(1, int(fraction * len(returns)))
+    return np.sort(np.argsort(-np.asarray(returns), kind="stable")[:count])
+
+
 def best_episodes(dataset: Dataset, fraction: float) -> Dataset:
     """The episodes of ``dataset`` with the highest undiscounted returns, ``fraction`` of them
     (at least one), in their original order: the data of "10% BC" (CORL's any_percent_bc at
     discount 1, the Decision Transformer paper's %BC). Ties at the cut keep the earlier
     episode. ``info.extra`` records where the rows came from."""
-    if not 0.0 < fraction <= 1.0:
-        raise VacoError(f"the fraction of episodes to keep must be in (0, 1] (got {fraction})")
     returns = dataset.episode_returns
-    count = max(1, int(fraction * len(returns)))
-    keep = np.sort(np.argsort(-returns, kind="stable")[:count])
+    keep = best_episode_ids(returns, fraction)
+    count = len(keep)
     rows = np.isin(dataset.episode_ids, keep)
     lengths = dataset.episode_lengths[keep]
     starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
