@@ -18,6 +18,23 @@ algos:
     normalize_states: false
     action_term: 0.0
     policy_lr_schedule: constant
+- label: bc-n
+  algo: bc
+  options:
+    normalize_states: true
+    policy_lr_schedule: constant
+- label: iql-n
+  algo: iql
+  options:
+    normalize_states: true
+    policy_lr_schedule: constant
+- label: vaco-cos
+  algo: vaco
+  options:
+    normalize_states: true
+    outer_states: weighted
+    action_term: 1.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
