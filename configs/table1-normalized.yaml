@@ -49,8 +49,9 @@
 # vaco-soft is vaco-wval with the action term at half the state term's spread and
 # meta_entropy 0.5, so that its optimum is w proportional to exp(2 z(Q(s, pi)) + z(Q - V))
 # under the bound, graded rather than a threshold: of the family exp(g z(Q(s, pi)) + b z(Q - V))
-# on the four seed-0 vaco-cos critics (benchmarks/weight_families.py), members with the state
-# term at twice the advantage's weight are the ones that meet issue 19's point 3 on every tier.
+# on the four seed-0 vaco-cos critics (benchmarks/weight_families.py), the members that meet
+# issue 19's point 3 on every tier have g 2 or 4 and weigh the state term at least as much as
+# the advantage.
 # vaco-sharp is vaco-soft aimed at g 4, b 2 within a ratio 1000 (meta_entropy 0.25,
 # action_term 0.5, weight_ratio 1000): that member, applied as it is on a frozen critic
 # (bc-state-adv, configs/table1-weights.yaml), scored 27.0 on walker2d-medium-replay seed 0
