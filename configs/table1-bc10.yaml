@@ -2,9 +2,8 @@
 # any_percent_bc at discount 1; the Decision Transformer paper's %BC): BC on each rebuilt
 # tier's best tenth of episodes by return (`vaco data filter TIER.hdf5 TIER-best10.hdf5`,
 # which the grid runs for a missing -best10 file). It sees the episode's return, which
-# VACO's meta network may not (point 3), so it is a ceiling for weights that rank episodes,
-# not a VACO configuration: weights whose episode means follow the return (point 3's
-# Pearson) can at most single out these rows. Same protocol as configs/table1-normalized.yaml
+# VACO's meta network may not (point 3), so it is not a VACO configuration: it shows what an
+# exact ranking of episodes by return (point 3's Pearson at 1) gives at one cut. Same protocol as configs/table1-normalized.yaml
 # (states standardised, a cosine policy rate, 50k updates, 10 episodes every 10k, 50 at the
 # end); against bc-cos, iql-cos and vaco-cos there.
 # `python -m benchmarks.grid configs/table1-bc10.yaml --commit` continues it.
