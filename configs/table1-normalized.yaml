@@ -57,6 +57,10 @@
 # (bc-state-adv, configs/table1-weights.yaml), scored 27.0 on walker2d-medium-replay seed 0
 # (last-3 32.3; iql-cos 37.2 and 34.6) where g 2 b 1 r 20, vaco-soft's target, scored 21.0,
 # and it meets point 3 on the four seed-0 critics.
+# vaco-sharp-r100 is vaco-sharp within a ratio 100: vaco-sharp's weights (ratio 1000) left
+# the target (Pearson(episode weight, return) +0.04 on walker2d-medium-replay seed 0), while a
+# 3000-step screen at 100 on vaco-cos's critic kept +0.55 with 53% of the weight on a tenth of
+# the rows (weight-fit-walker2d-mr-s0-sharp-r100.json).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -148,6 +152,16 @@ algos:
       meta_use_advantage: true
       meta_entropy: 0.25
       weight_ratio: 1000.0
+      policy_lr_schedule: cosine
+  - label: vaco-sharp-r100
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.25
+      weight_ratio: 100.0
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
