@@ -126,6 +126,16 @@ algos:
     meta_entropy: 0.25
     weight_ratio: 1000.0
     policy_lr_schedule: cosine
+- label: vaco-sharp-r100
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 0.5
+    action_advantage: value
+    meta_use_advantage: true
+    meta_entropy: 0.25
+    weight_ratio: 100.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
