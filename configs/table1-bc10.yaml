@@ -1,5 +1,5 @@
-# Issue 19: what does ranking episodes by their return give, at best? 10% BC (CORL's
-# any_percent_bc at discount 1; the Decision Transformer paper's %BC): BC on each rebuilt
+# Issue 19: what does ranking episodes by their return give? 10% BC (as CORL's
+# any_percent_bc at discount 1 selects its data, a tenth of the episodes): BC on each rebuilt
 # tier's best tenth of episodes by return (`vaco data filter TIER.hdf5 TIER-best10.hdf5`,
 # which the grid runs for a missing -best10 file). It sees the episode's return, which
 # VACO's meta network may not (point 3), so it is not a VACO configuration: it shows what an

@@ -170,9 +170,10 @@ def best_episode_ids(returns: np.ndarray, fraction: float) -> np.ndarray:
 
 def best_episodes(dataset: Dataset, fraction: float) -> Dataset:
     """The episodes of ``dataset`` with the highest undiscounted returns, ``fraction`` of them
-    (at least one), in their original order: the data of "10% BC" (CORL's any_percent_bc at
-    discount 1, the Decision Transformer paper's %BC). Ties at the cut keep the earlier
-    episode. ``info.extra`` records where the rows came from."""
+    (at least one, counted in episodes), in their original order: the data of "10% BC" as
+    CORL's any_percent_bc at discount 1 selects it (the Decision Transformer paper's %BC
+    counts its fraction in transitions). Ties at the cut keep the earlier episode.
+    ``info.extra`` records where the rows came from."""
     returns = dataset.episode_returns
     keep = best_episode_ids(returns, fraction)
     count = len(keep)
