@@ -14,7 +14,8 @@ trains the fresh policy by plain BC for N steps (its optimiser restarted after).
 Pearson(weight, Q - V) over all rows and inside episodes (each episode's mean taken out),
 Pearson(weight, Q(s, pi(s))), Pearson(episode mean weight, return), the effective share,
 the top tenth's share of the weight, the share on the best tenth of episodes by return (the
-rows 10% BC trains on) and each behaviour tier's share (medium-expert mixtures); the same for IQL's ``exp(3 A)`` on the critic once.
+rows 10% BC trains on) and each behaviour tier's share (medium-expert mixtures); the same
+for IQL's ``exp(3 A)`` on the critic once.
 Writes benchmarks/results/weight-fit-TAG.json.
 """
 
@@ -46,7 +47,7 @@ from vaco.analysis.scoring import (
 from vaco.analysis.weights import load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays
 from vaco.data.checks import row_tiers
-from vaco.data.dataset import best_episode_ids
+from vaco.data.dataset import best_episode_ids, rows_of_episodes
 from vaco.data.sampling import sample_batch
 from vaco.errors import VacoError
 from vaco.loop.diagnostics import weight_shares
@@ -68,7 +69,7 @@ def weight_stats(
 ) -> dict[str, Any]:
     ep_weight = np.bincount(episodes, weights=weight) / dataset.episode_lengths
     # the rows 10% BC trains on (`vaco data filter --best 0.1`): ranking by return at its best
-    best_rows = np.isin(episodes, best_episode_ids(dataset.episode_returns, 0.1))
+    best_rows = rows_of_episodes(dataset, best_episode_ids(dataset.episode_returns, 0.1))
     tiers = row_tiers(dataset)
     return {
         "tier_shares": {} if tiers is None else weight_shares(weight, tiers),

@@ -85,6 +85,11 @@ def copy_params(params: Any) -> Any:
     return jax.tree_util.tree_map(jnp.array, params)
 
 
+def standardize(x: jax.Array, eps: float = 1e-6) -> jax.Array:
+    """``(x - mean) / (std + eps)`` over the batch."""
+    return (x - jnp.mean(x)) / (jnp.std(x) + eps)
+
+
 def tree_rms(tree: Any) -> jax.Array:
     leaves = jax.tree_util.tree_leaves(tree)
     total = sum(jnp.sum(x**2) for x in leaves)

@@ -35,6 +35,7 @@ from vaco.algos.base import (
     apply_grads,
     init_net,
     make_optimizer,
+    standardize,
     tree_rms,
 )
 from vaco.algos.bc import per_sample_bc_losses, weighted_bc_loss
@@ -44,10 +45,6 @@ from vaco.algos.value import ValueState
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
 from vaco.nets import MetaScorer, hidden_sizes
-
-
-def standardize(x: jax.Array) -> jax.Array:
-    return (x - jnp.mean(x)) / (jnp.std(x) + 1e-6)
 
 
 def meta_inputs(

@@ -27,7 +27,7 @@ from functools import partial
 import jax
 import jax.numpy as jnp
 
-from vaco.algos.base import Metrics, Phase
+from vaco.algos.base import Metrics, Phase, standardize
 from vaco.algos.configs import WeightedBCConfig
 from vaco.algos.iql import IQLState, ValueAndPolicy, awr_weights
 from vaco.data.sampling import Batch
@@ -39,16 +39,13 @@ def value_weights(q: jax.Array, max_weight: float) -> jax.Array:
     return jax.lax.stop_gradient(jnp.clip(q * scale, 0.0, max_weight))
 
 
-def standardise(x: jax.Array) -> jax.Array:
-    return (x - jnp.mean(x)) / (jnp.std(x) + 1e-8)
-
-
 def state_advantage_weights(
     v: jax.Array, advantage: jax.Array, state_scale: float, advantage_scale: float, ratio: float
 ) -> jax.Array:
     """Mean-1 weights ``exp(state_scale z(v) + advantage_scale z(advantage))`` over the batch,
     any two within a factor ``ratio`` (0: unbounded), with no gradient."""
-    logit = state_scale * standardise(v) + advantage_scale * standardise(advantage)
+    z_v, z_adv = standardize(v, eps=1e-8), standardize(advantage, eps=1e-8)
+    logit = state_scale * z_v + advantage_scale * z_adv
     if ratio:
         mid, half = jnp.median(logit), jnp.log(ratio) / 2
         logit = jnp.clip(logit, mid - half, mid + half)

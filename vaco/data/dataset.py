@@ -168,26 +168,32 @@ def best_episode_ids(returns: np.ndarray, fraction: float) -> np.ndarray:
     return np.sort(np.argsort(-np.asarray(returns), kind="stable")[:count])
 
 
+def rows_of_episodes(episodes: Episodes, keep: np.ndarray) -> np.ndarray:
+    """For each transition of ``episodes``, whether its episode is one of ``keep``."""
+    kept = np.zeros(episodes.n_episodes, dtype=bool)
+    kept[keep] = True
+    return kept[episodes.episode_ids]
+
+
 def best_episodes(dataset: Dataset, fraction: float) -> Dataset:
     """The episodes of ``dataset`` with the highest undiscounted returns, ``fraction`` of them
     (at least one, counted in episodes), in their original order: the data of "10% BC" as
     CORL's any_percent_bc at discount 1 selects it (the Decision Transformer paper's %BC
     counts its fraction in transitions). Ties at the cut keep the earlier episode.
     ``info.extra`` records where the rows came from."""
-    returns = dataset.episode_returns
-    keep = best_episode_ids(returns, fraction)
-    count = len(keep)
-    rows = np.isin(dataset.episode_ids, keep)
-    lengths = dataset.episode_lengths[keep]
-    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    keep = best_episode_ids(dataset.episode_returns, fraction)
+    rows = rows_of_episodes(dataset, keep)
+    starts = np.concatenate([[0], np.cumsum(dataset.episode_lengths[keep])[:-1]])
     extra = {
         **dataset.info.extra,
         "filtered_from": dataset.info.name,
-        "best_episodes": {"fraction": fraction, "episodes": count, "of": len(returns)},
+        "best_episodes": {"fraction": fraction, "episodes": len(keep), "of": dataset.n_episodes},
     }
     arrays = {key: getattr(dataset, key)[rows] for key in TRANSITION_KEYS}
     return dataset.replace(
-        **arrays, episode_starts=starts, info=dataclasses.replace(dataset.info, extra=extra)
+        **arrays,
+        episode_starts=starts.astype(np.int64),
+        info=dataclasses.replace(dataset.info, extra=extra),
     )
 
 
