@@ -61,6 +61,10 @@
 # the target (Pearson(episode weight, return) +0.04 on walker2d-medium-replay seed 0), while a
 # 3000-step screen at 100 on vaco-cos's critic kept +0.55 with 53% of the weight on a tenth of
 # the rows (weight-fit-walker2d-mr-s0-sharp-r100.json).
+# vaco-vsharp is vaco-sharp with the frozen critic's V(s) as the weighted objective's state
+# term (state_term: critic), where vaco-sharp's is Q(s, pi(s + noise)) of the policy being
+# learned: the state term (4, 2, 1000) applied as it is (bc-state-adv) uses V(s), and
+# vaco-sharp's weights left that target from its first 1000 steps.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -162,6 +166,17 @@ algos:
       meta_use_advantage: true
       meta_entropy: 0.25
       weight_ratio: 100.0
+      policy_lr_schedule: cosine
+  - label: vaco-vsharp
+    algo: vaco
+    options:
+      outer_states: weighted
+      state_term: critic
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.25
+      weight_ratio: 1000.0
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}

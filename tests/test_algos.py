@@ -15,6 +15,7 @@ from vaco.algos.td3 import td3_actor_loss, td3bc_actor_loss
 from vaco.algos.vaco import (
     OuterProblem,
     VACOConfig,
+    action_term_cotangent,
     batch_mean_action_gradient,
     hypergradient_autodiff,
     hypergradient_closed_form,
@@ -190,6 +191,34 @@ def test_hypergradient_closed_form_matches_autodiff() -> None:
         a, b = jax.flatten_util.ravel_pytree(g1)[0], jax.flatten_util.ravel_pytree(g2)[0]
         assert float(jnp.linalg.norm(a)) > 0
         assert float(jnp.linalg.norm(a - b) / jnp.linalg.norm(a)) < 1e-5
+
+
+def test_critic_state_term_swaps_the_direct_term_for_the_frozen_v() -> None:
+    """``state_term="critic"``: J and its gradient through phi' are unchanged, and dJ/dalpha
+    moves by the weights' VJP of ``-(V(s_i) - Q(s_i, pi_phi'(s_i + noise))) / (B q_scale)``,
+    in both hypergradient forms; the action term's spread follows std(V)."""
+    problem, alpha, phi = _hyper_problem(jax.random.PRNGKey(7), hidden=32, eta=1e-2)
+    obs, b = problem.batch.observations, problem.batch.observations.shape[0]
+    v = 3.0 * jnp.sin(obs[:, 0]) + obs[:, 1]
+    policy = problem._replace(weighted_states=True, q_scale=jnp.asarray(2.0), v=v)
+    critic = policy._replace(critic_state_term=True)
+    weights = policy.weight_fn(alpha)
+    phi_prime = virtual_step(policy.policy_apply, phi, policy.batch, weights, policy.eta)
+    q_prime = policy.q_fn(obs, policy.policy_apply(phi_prime, policy.noisy_obs))
+    _, vjp = jax.vjp(policy.weight_fn, alpha)
+    (shift,) = vjp(-(v - q_prime) / (b * 2.0))
+    for form in (hypergradient_autodiff, hypergradient_closed_form):
+        v0, g0, _ = form(policy, alpha, phi)
+        v1, g1, _ = form(critic, alpha, phi)
+        assert float(v1) == pytest.approx(float(v0), rel=1e-6)
+        x, y, z = (jax.flatten_util.ravel_pytree(g)[0] for g in (g1, g0, shift))
+        assert float(jnp.linalg.norm(z)) > 0.1 * float(jnp.linalg.norm(y))
+        assert float(jnp.linalg.norm(x - y - z) / jnp.linalg.norm(z)) < 1e-4
+    pred = policy.policy_apply(phi, obs)
+    term = action_term_cotangent(critic, phi, pred, 1.0, "value")
+    assert float(jnp.std(term)) == pytest.approx(float(jnp.std(v) / (b * 2.0)), rel=1e-4)
+    with pytest.raises(VacoError, match="outer_states=weighted"):
+        make_algorithm("vaco", 3, 2, {"state_term": "critic", "outer_states": "data"})
 
 
 def test_meta_entropy_makes_the_weighted_objectives_optimum_exp_of_q() -> None:

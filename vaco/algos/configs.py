@@ -260,6 +260,14 @@ class VACOConfig(ValueConfig):
         "data's upper-expectile action, not the policy's; no longer the hypergradient's term)",
         "first-order",
     )
+    state_term: Literal["policy", "critic"] = doc(
+        "the state's value in outer_states=weighted's direct term dJ/dw_i, and the spread "
+        "action_term and meta_entropy are scaled by: policy, Q(s_i, pi_phi'(s_i + noise)) as "
+        "the weighted J writes it, a value that moves with the policy being learned; critic, "
+        "the frozen critic's V(s_i), the state term bc-state-adv applies (J's value and its "
+        "gradient through phi' unchanged; vaco-design.md)",
+        "policy",
+    )
     meta_use_advantage: bool = doc(
         "also feed the meta network Q(s, a) - V(s), IQL's advantage from the frozen critic, "
         "standardised over the batch like Q",

@@ -153,7 +153,11 @@ class OuterProblem(NamedTuple):
     entropy: float = 0.0
     """``meta_entropy``'s tau: the weight of KL(weights || uniform) in the objective."""
     v: jax.Array | None = None
-    """The frozen critic's V(s) of the batch, for ``action_advantage="value"``."""
+    """The frozen critic's V(s) of the batch, for ``action_advantage="value"`` and
+    ``state_term="critic"``."""
+    critic_state_term: bool = False
+    """With ``weighted_states``, J's derivative in ``w_i`` holds ``-V(s_i)`` (``v``), not
+    ``-Q(s_i, pi(s_i + noise))`` (``state_term="critic"``)."""
 
 
 def weight_kl(weights: jax.Array) -> jax.Array:
@@ -161,20 +165,39 @@ def weight_kl(weights: jax.Array) -> jax.Array:
     return jnp.mean(weights * jnp.log(weights))
 
 
+def critic_v(problem: OuterProblem) -> jax.Array:
+    """The frozen critic's V(s) of the batch (``problem.v``), or a one-line error."""
+    if problem.v is None:
+        raise VacoError(
+            "action_advantage=value and state_term=critic: the problem needs the critic's V"
+        )
+    return problem.v
+
+
 def outer_objective(problem: OuterProblem, params: Any, weights: jax.Array) -> jax.Array:
     """Eq. 6's upper objective: ``mean(-Q(s, pi(s + noise))) / q_scale``; with a ``center``
     ``g``, ``mean(-(Q(s, pi) - g . pi)) / q_scale``, whose action gradient has batch mean 0.
     With ``weighted_states`` the mean runs over the weighted batch, ``mean(-w * Q) / q_scale``
-    (the weights normalised to mean 1), so J also depends on ``weights`` directly. With an
-    ``entropy`` tau, ``tau * std(Q) / q_scale * mean(w log w)`` is added (`weight_kl`)."""
+    (the weights normalised to mean 1), so J also depends on ``weights`` directly. With
+    ``critic_state_term`` J keeps that value, but its derivative in ``w_i`` holds the frozen
+    critic's ``-V(s_i)`` in place of ``-Q(s_i, pi(s_i + noise))``. With an ``entropy`` tau,
+    ``tau * s * mean(w log w)`` is added (`weight_kl`), ``s`` the spread of that state term
+    (``std(Q)`` or ``std(V)``) over ``q_scale``."""
     actions = problem.policy_apply(params, problem.noisy_obs)
     q = problem.q_fn(problem.batch.observations, actions)
     if problem.center is not None:
         q = q - actions @ problem.center
-    averaged = weights * q if problem.weighted_states else q
+    state_term = critic_v(problem) if problem.critic_state_term else q
+    if not problem.weighted_states:
+        averaged = q
+    elif problem.critic_state_term:
+        held = jax.lax.stop_gradient(weights)
+        averaged = held * q + (weights - held) * state_term
+    else:
+        averaged = weights * q
     objective = -jnp.mean(averaged) / problem.q_scale
     if problem.entropy:
-        spread = jax.lax.stop_gradient(jnp.std(q)) / problem.q_scale
+        spread = jax.lax.stop_gradient(jnp.std(state_term)) / problem.q_scale
         objective = objective + problem.entropy * spread * weight_kl(weights)
     return objective
 
@@ -283,9 +306,7 @@ def exact_advantage(
 def value_advantage(problem: OuterProblem, pi: jax.Array) -> jax.Array:
     """``Q(s, a) - V(s)``: IQL's advantage, over the frozen critic's V (``problem.v``), not
     over the policy's action ``pi``."""
-    if problem.v is None:
-        raise VacoError("action_advantage=value needs the critic's V in the OuterProblem")
-    return problem.q_fn(problem.batch.observations, problem.batch.actions) - problem.v
+    return problem.q_fn(problem.batch.observations, problem.batch.actions) - critic_v(problem)
 
 
 ADVANTAGES: dict[str, Callable[[OuterProblem, jax.Array], jax.Array]] = {
@@ -308,12 +329,16 @@ def action_term_cotangent(
     """``action_term``'s addition to ``dJ/dw``: ``-c A_i / (B q_scale)`` with ``A_i`` the
     advantage (`ADVANTAGES[advantage_of]`) of sample ``i``'s action over ``pred = pi(s_i)``
     (or over the critic's V, `value_advantage`), and ``c`` the batch's
-    ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale``, so the term has the spread of the
-    weighted objective's direct term, ``-Q(s_i, pi(s_i)) / (B q_scale)``. No gradient."""
+    ``std(Q(s, pi(s + noise))) / std(A)`` times ``scale`` (``std(V) / std(A)`` with
+    ``critic_state_term``), so the term has the spread of the weighted objective's direct
+    term, ``-Q(s_i, pi(s_i)) / (B q_scale)`` (or ``-V(s_i) / (B q_scale)``). No gradient."""
     p = problem
     obs = p.batch.observations
     advantage = ADVANTAGES[advantage_of](p, pred)
-    state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
+    if p.critic_state_term:
+        state_value = critic_v(p)
+    else:
+        state_value = p.q_fn(obs, p.policy_apply(policy_params, p.noisy_obs))
     c = scale * jnp.std(state_value) / (jnp.std(advantage) + 1e-12)
     return jax.lax.stop_gradient(-c * advantage / (advantage.shape[0] * p.q_scale))
 
@@ -366,6 +391,11 @@ class VACO(ValueAndPolicy):
             raise VacoError(f"meta_entropy must be 0 or more (got {config.meta_entropy})")
         if config.weight_ratio <= 1.0:
             raise VacoError(f"weight_ratio must be above 1 (got {config.weight_ratio})")
+        if config.state_term == "critic" and config.outer_states != "weighted":
+            raise VacoError(
+                "state_term=critic sets the weighted objective's state term; "
+                "give outer_states=weighted with it"
+            )
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
             raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
         super().__init__(config, obs_dim, act_dim)
@@ -376,6 +406,7 @@ class VACO(ValueAndPolicy):
             config.weight_ratio,
             config.meta_center_logits,
         )
+        self.needs_v = config.action_advantage == "value" or config.state_term == "critic"
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
             obs_dim * config.meta_use_state
@@ -437,7 +468,8 @@ class VACO(ValueAndPolicy):
             cfg.virtual_lr,
             weighted_states=cfg.outer_states == "weighted",
             entropy=cfg.meta_entropy,
-            v=self.state_value(state, batch) if cfg.action_advantage == "value" else None,
+            v=self.state_value(state, batch) if self.needs_v else None,
+            critic_state_term=cfg.state_term == "critic",
         )
         if cfg.meta_signal == "centered":
             center = batch_mean_action_gradient(problem, state.policy.params)
