@@ -65,6 +65,12 @@
 # term (state_term: critic), where vaco-sharp's is Q(s, pi(s + noise)) of the policy being
 # learned: the state term (4, 2, 1000) applied as it is (bc-state-adv) uses V(s), and
 # vaco-sharp's weights left that target from its first 1000 steps.
+# vaco-csharp is vaco-vsharp with the meta network's logits centred over the batch
+# (meta_center_logits), so the bound's window sits around the batch's middle weight, as
+# bc-state-adv clips the exponent to the batch median -+ log(r) / 2: vaco-vsharp's weights
+# followed the member's (Pearson of the log weights +0.95) but filled the bound from its
+# floor (a quarter of the rows) to 1000 times it (the top 0.1% at 28.7), where the member's
+# largest weights stop at 31.6 times its median (7.2).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -177,6 +183,18 @@ algos:
       meta_use_advantage: true
       meta_entropy: 0.25
       weight_ratio: 1000.0
+      policy_lr_schedule: cosine
+  - label: vaco-csharp
+    algo: vaco
+    options:
+      outer_states: weighted
+      state_term: critic
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.25
+      weight_ratio: 1000.0
+      meta_center_logits: true
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
