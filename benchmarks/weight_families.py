@@ -19,6 +19,11 @@ weighted states makes VACO's optimum this family at g = 1 / tau, b = c / tau. Wi
 For each member: the expert half's share (medium-expert tiers), Pearson(episode mean weight,
 return), Pearson(weight, Q - V) inside episodes, the effective share, the top tenth's share
 and the share on the best tenth of episodes by return (10% BC's rows).
+With ``--member g,b,r`` the cell's own weights are also set against that member applied
+as `bc-state-adv` applies it, on the same training-sized batches: Pearson of the log weights,
+the slope of the cell's log weights on the member's, and both weightings' quantiles and
+statistics. It says whether VACO aimed at a member learned its ranking, its sharpness, or
+neither.
 A member passes point 3 when it puts at least 65% of the weight on every medium-expert tier's
 expert half and its episode means have Pearson at least 0.5 with the return on every tier.
 Writes benchmarks/results/weight-families-TAG.json.
@@ -38,7 +43,8 @@ from benchmarks.common import write_result
 from benchmarks.throughput import numpy_matmul_ceiling
 from benchmarks.weight_fit import weight_stats
 from vaco.algos.weighted import state_advantage_weights
-from vaco.analysis.weights import load_vaco_seed, sample_weights
+from vaco.analysis.scoring import WEIGHT_QUANTILES
+from vaco.analysis.weights import batch_rows, load_vaco_seed, pearson, sample_weights
 from vaco.data import device_arrays
 from vaco.errors import VacoError
 
@@ -68,7 +74,37 @@ STATE_INPUTS = ("policy", "value")
 """The state's value in the family: Q(s, pi(s)) under the cell's policy, or the critic's V(s)."""
 
 
-def scan(run_dir: str, state_input: str = "policy") -> dict[str, Any]:
+def batchwise_member(
+    state: np.ndarray, advantage: np.ndarray, g: float, b: float, r: float, batch_size: int
+) -> np.ndarray:
+    """The member's weights as `bc-state-adv` trains with them: standardised, clipped and
+    normalised within each of `batch_rows`'s batches, not over the whole dataset."""
+    w = np.zeros(len(state))
+    for idx in batch_rows(len(state), batch_size):
+        w[idx] = family_weights(state[idx], advantage[idx], g, b, r)
+    return w
+
+
+def against_member(
+    own: np.ndarray,
+    member: np.ndarray,
+    rows: dict[str, np.ndarray],
+    episodes: np.ndarray,
+    dataset: Any,
+) -> dict[str, Any]:
+    """How the cell's own weights ``own`` stand to ``member``'s, row by row."""
+    log_own, log_member = np.log(own), np.log(member)
+    return {
+        "pearson_log_weights": pearson(log_own, log_member),
+        "slope_log_own_on_log_member": float(np.polyfit(log_member, log_own, 1)[0]),
+        "own_quantiles": [round(float(x), 4) for x in np.quantile(own, WEIGHT_QUANTILES)],
+        "member": weight_stats(member, rows, episodes, dataset),
+    }
+
+
+def scan(
+    run_dir: str, state_input: str = "policy", member: tuple[float, float, float] | None = None
+) -> dict[str, Any]:
     run, state, seed = load_vaco_seed(run_dir)
     dataset = run.dataset
     data = device_arrays(run.prep.apply(dataset))
@@ -80,8 +116,9 @@ def scan(run_dir: str, state_input: str = "policy") -> dict[str, Any]:
         w = family_weights(value, rows["advantage"], g, b, r)
         stats = weight_stats(w, rows, episodes, dataset)
         members.append({"g": g, "b": b, "r": r, **stats, "passes": passes(stats)})
-    own = weight_stats(rows["weight"] / rows["weight"].mean(), rows, episodes, dataset)
-    return {
+    own_weight = rows["weight"] / rows["weight"].mean()
+    own = weight_stats(own_weight, rows, episodes, dataset)
+    tier = {
         "run": run_dir,
         "seed": seed,
         "dataset": dataset.info.name,
@@ -89,6 +126,16 @@ def scan(run_dir: str, state_input: str = "policy") -> dict[str, Any]:
         "own": own,
         "family": members,
     }
+    if member is not None:
+        batch = run.algo.config.batch_size
+        target = batchwise_member(value, rows["advantage"], *member, batch)
+        tier["against_member"] = {
+            "g": member[0],
+            "b": member[1],
+            "r": member[2],
+            **against_member(own_weight, target, rows, episodes, dataset),
+        }
+    return tier
 
 
 def summary_lines(tiers: list[dict[str, Any]]) -> list[str]:
@@ -107,18 +154,37 @@ def summary_lines(tiers: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+def parse_member(text: str | None) -> tuple[float, float, float] | None:
+    """``"g,b,r"`` -> (g, b, r); ValueError unless three numbers."""
+    if text is None:
+        return None
+    g, b, r = (float(x) for x in text.split(","))
+    return g, b, r
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", help="stored VACO run directories (grid cells)")
     ap.add_argument(
         "--state", choices=STATE_INPUTS, default="policy", help="the state's value in the family"
     )
+    ap.add_argument(
+        "--member", default=None, metavar="G,B,R", help="set the cell's weights against this member"
+    )
     ap.add_argument("--tag", default=None)
     args = ap.parse_args(argv)
+    try:
+        member = parse_member(args.member)
+    except ValueError:
+        print(
+            f"error: --member {args.member!r}: give three numbers, g,b,r (4,2,1000)",
+            file=sys.stderr,
+        )
+        return 2
     gflops = numpy_matmul_ceiling(3)
     print(f"host: 2048^3 matmul {gflops:.0f} GFLOP/s", flush=True)
     try:
-        tiers = [scan(path, args.state) for path in args.runs]
+        tiers = [scan(path, args.state, member) for path in args.runs]
     except VacoError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -127,8 +193,19 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{tier['dataset']}: the cell's own weights: tiers {own['tier_shares']}, episode "
             f"Pearson {own['pearson_episode_weight_return']:+.2f}, inside "
-            f"{own['pearson_advantage_inside_episodes']:+.2f}"
+            f"{own['pearson_advantage_inside_episodes']:+.2f}, effective share "
+            f"{own['effective_share']:.3f}, top tenth {own['top_tenth_share']:.2f}"
         )
+        if "against_member" in tier:
+            vs, target = tier["against_member"], tier["against_member"]["member"]
+            print(
+                f"  against the member ({member}): Pearson of log weights "
+                f"{vs['pearson_log_weights']:+.3f}, slope {vs['slope_log_own_on_log_member']:.2f}; "
+                f"the member's episode Pearson {target['pearson_episode_weight_return']:+.2f}, "
+                f"effective share {target['effective_share']:.3f}, top tenth "
+                f"{target['top_tenth_share']:.2f}\n  quantiles {list(WEIGHT_QUANTILES)}: own "
+                f"{vs['own_quantiles']}, member {target['quantiles']}"
+            )
     lines = summary_lines(tiers)
     print("\n".join(lines) if lines else "no member passes on every tier")
     if args.tag:

@@ -51,6 +51,34 @@ def test_weight_family_keeps_its_bound_and_judges_by_point_3s_floors() -> None:
     assert not passes({"tier_shares": {}, "pearson_episode_weight_return": 0.49})
 
 
+def test_a_member_applied_batch_by_batch_and_set_against_sharper_weights() -> None:
+    """`weight_families --member`: the member is standardised and bounded within each
+    training-sized batch (as bc-state-adv applies it), and a weighting twice as sharp reads
+    as a slope of 2 on it, with its log weights in the member's order."""
+    from benchmarks import weight_families
+    from benchmarks.weight_families import against_member, batchwise_member
+    from vaco.analysis.scoring import effective_share
+    from vaco.analysis.weights import batch_rows
+    from vaco.data import load_dataset
+
+    dataset = load_dataset("projectile-medium-expert")
+    n = dataset.n_transitions
+    rng = np.random.default_rng(1)
+    state, advantage = rng.normal(size=n), rng.normal(size=n)
+    member = batchwise_member(state, advantage, 2.0, 1.0, 0.0, 100)
+    for idx in batch_rows(n, 100):
+        logit = 2.0 * (state[idx] - state[idx].mean()) / state[idx].std()
+        logit += (advantage[idx] - advantage[idx].mean()) / advantage[idx].std()
+        assert np.allclose(member[idx], np.exp(logit) / np.exp(logit).mean(), rtol=1e-3)
+    sharper = member**2 / np.mean(member**2)
+    rows = {"advantage": advantage, "policy_value": state}
+    vs = against_member(sharper, member, rows, dataset.episode_ids, dataset)
+    assert vs["pearson_log_weights"] == pytest.approx(1.0, abs=1e-6)
+    assert vs["slope_log_own_on_log_member"] == pytest.approx(2.0, rel=1e-3)
+    assert vs["member"]["effective_share"] > effective_share(sharper)
+    assert weight_families.main(["cell", "--member", "4,2"]) == 2  # three numbers, or an error
+
+
 def test_gpu_benchmark_runs_tiny_on_cpu(tmp_path: Path) -> None:
     from benchmarks import gpu
 

@@ -43,6 +43,15 @@ def spearman(x: np.ndarray, y: np.ndarray) -> float:
     return float(spearmanr(x, y).statistic)
 
 
+def batch_rows(n: int, batch_size: int) -> list[np.ndarray]:
+    """The row indices of `sample_weights`'s batches: consecutive slices of a fixed random
+    permutation of ``n`` rows, the last one filled by wrapping around."""
+    order = np.random.default_rng(0).permutation(n)
+    size = min(batch_size, n)
+    padded = np.concatenate([order, order[: (-n) % size]])
+    return [padded[i : i + size] for i in range(0, len(padded), size)]
+
+
 def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[str, np.ndarray]:
     """Weights, min-Q, the advantage ``Q - V``, the first-order advantage
     ``(a - pi(s)) . grad_a Q(s, pi(s))`` and the policy's value ``Q(s, pi(s))`` for every
@@ -53,7 +62,6 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
     of a fixed random permutation so every batch is a representative sample.
     """
     n = int(data.rewards.shape[0])
-    order = np.random.default_rng(0).permutation(n)
     weights, qs, vs, firsts, q_pis = (np.zeros(n) for _ in range(5))
 
     @jax.jit
@@ -67,10 +75,7 @@ def sample_weights(algo: VACO, state: Any, data: Any, batch_size: int) -> dict[s
         first = first_order_advantage(q_fn, batch.observations, batch.actions, pi)
         return algo.weights_for(state, batch), q, v, first, q_fn(batch.observations, pi)
 
-    size = min(batch_size, n)
-    padded = np.concatenate([order, order[: (-n) % size]])  # wrap around to fill the last batch
-    chunks = [padded[i : i + size] for i in range(0, len(padded), size)]
-    for idx in chunks:
+    for idx in batch_rows(n, batch_size):
         w, q, v, first, q_pi = (np.asarray(a) for a in score(jnp.asarray(idx)))
         weights[idx], qs[idx], vs[idx], firsts[idx], q_pis[idx] = w, q, v, first, q_pi
     return {
