@@ -71,6 +71,12 @@
 # followed the member's (Pearson of the log weights +0.95) but filled the bound from its
 # floor (a quarter of the rows) to 1000 times it (the top 0.1% at 28.7), where the member's
 # largest weights stop at 31.6 times its median (7.2).
+# vaco-msharp is vaco-csharp centred on the logits' batch median, not their mean
+# (meta_center_by: median), the window bc-state-adv clips to: in 12000-step screens on
+# vaco-csharp's walker2d-medium-replay seed-0 critic the mean-centred weights' effective
+# share fell from 0.265 to 0.236 and the median-centred ones' from 0.292 to 0.269 (the member
+# 0.271), with top tenths of 58% and 53% (the member 52%). The column asks whether that
+# nearer shape changes the score.
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized
@@ -195,6 +201,19 @@ algos:
       meta_entropy: 0.25
       weight_ratio: 1000.0
       meta_center_logits: true
+      policy_lr_schedule: cosine
+  - label: vaco-msharp
+    algo: vaco
+    options:
+      outer_states: weighted
+      state_term: critic
+      action_term: 0.5
+      action_advantage: value
+      meta_use_advantage: true
+      meta_entropy: 0.25
+      weight_ratio: 1000.0
+      meta_center_logits: true
+      meta_center_by: median
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}

@@ -515,6 +515,14 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     )
     a, b = centered.apply(params, x), centered.apply(shifted, x)
     assert np.allclose(a, b, atol=1e-5) and not np.allclose(a, meta.apply(shifted, x))
+    # centred on the median: the two middle weights of the batch multiply to 1, the
+    # window's middle, where the mean-centred ones need not
+    by_median = MetaScorer((16, 16), "bounded", 20.0, center=True, center_by="median")
+    middle = np.sort(np.asarray(by_median.apply(params, x)))[31:33]
+    assert float(np.prod(middle)) == pytest.approx(1.0, abs=1e-5)
+    assert float(np.prod(np.sort(np.asarray(a))[31:33])) != pytest.approx(1.0, abs=1e-3)
+    with pytest.raises(VacoError, match="meta_center_logits=true"):
+        make_algorithm("vaco", 3, 2, {"hidden": 16, "meta_center_by": "median"})
 
     obs = jax.random.normal(jax.random.PRNGKey(1), (8, 3))
     batch = Batch(obs, jnp.tanh(obs[:, :2]), jnp.ones(8), obs, jnp.zeros(8))

@@ -75,19 +75,23 @@ class MetaScorer(nn.Module):
     Which inputs it sees (state, action, Q) is decided by the caller, which concatenates them.
     ``center``: the logits' mean over the batch (the first axis) is subtracted first, so a
     shift common to the batch, which changes no normalised weight, cannot drift the logits
-    into the bound's flat ends.
+    into the bound's flat ends. ``center_by="median"`` subtracts their batch median instead,
+    so the bound's window is the batch median's weight times ``ratio ** -0.5`` to
+    ``ratio ** 0.5``, the window `state_advantage_weights` clips its exponent to.
     """
 
     hidden: Sequence[int]
     output: str = "softplus"
     ratio: float = 20.0
     center: bool = False
+    center_by: str = "mean"
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
         logits = MLP(self.hidden, 1)(x)[..., 0]
         if self.center:
-            logits = logits - jnp.mean(logits, axis=0, keepdims=True)
+            middle = jnp.median if self.center_by == "median" else jnp.mean
+            logits = logits - middle(logits, axis=0, keepdims=True)
         if self.output == "bounded":
             return jnp.exp(0.5 * jnp.log(self.ratio) * jnp.tanh(logits))
         return nn.softplus(logits)

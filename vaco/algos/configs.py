@@ -184,6 +184,14 @@ class VACOConfig(ValueConfig):
         "are uniform (measured with meta_signal=local on hopper-medium-expert)",
         False,
     )
+    meta_center_by: Literal["mean", "median"] = doc(
+        "what meta_center_logits subtracts: the batch mean of the logits, or their median, "
+        "so that the bound's window runs from the median weight / sqrt(weight_ratio) to "
+        "the median weight * sqrt(weight_ratio), where bc-state-adv clips its exponent; "
+        "with the mean, walker2d-medium-replay's largest final weights reached 10-56 times "
+        "the batch mean, the clipped member's 6-9 (benchmarks/results/vaco-design.md)",
+        "mean",
+    )
     meta_q_input: Literal["standardized", "scaled", "raw"] = doc(
         "how Q enters the meta network: standardized over the batch ((Q - mean) / std), "
         "scaled (Q / mean|Q|, which keeps its sign) or raw (the critic's units, as Eq. 5 "

@@ -396,6 +396,11 @@ class VACO(ValueAndPolicy):
                 "state_term=critic sets the weighted objective's state term; "
                 "give outer_states=weighted with it"
             )
+        if config.meta_center_by != "mean" and not config.meta_center_logits:
+            raise VacoError(
+                "meta_center_by says what meta_center_logits subtracts; "
+                "give meta_center_logits=true with it"
+            )
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
             raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
         super().__init__(config, obs_dim, act_dim)
@@ -405,6 +410,7 @@ class VACO(ValueAndPolicy):
             config.meta_output,
             config.weight_ratio,
             config.meta_center_logits,
+            config.meta_center_by,
         )
         self.needs_v = config.action_advantage == "value" or config.state_term == "critic"
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
