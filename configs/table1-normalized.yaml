@@ -76,7 +76,10 @@
 # vaco-csharp's walker2d-medium-replay seed-0 critic the mean-centred weights' effective
 # share fell from 0.265 to 0.236 and the median-centred ones' from 0.292 to 0.269 (the member
 # 0.271), with top tenths of 58% and 53% (the member 52%). The column asks whether that
-# nearer shape changes the score.
+# nearer shape changes the score. In its two cells (hopper-medium-expert seed 2: 98.0,
+# walker2d-medium-replay seed 0: 20.0; vaco-csharp 61.3 and 27.7) the batch weights were
+# nearly vaco-csharp's (effective share 0.234 against 0.231, 0.229 against 0.213), so the
+# gaps are the policy phase's noise, not the centring's (vaco-design.md).
 # `python -m benchmarks.grid configs/table1-normalized.yaml --commit` continues it;
 # `vaco report benchmarks/results/table1-normalized` renders what has finished.
 name: table1-normalized

@@ -187,9 +187,10 @@ class VACOConfig(ValueConfig):
     meta_center_by: Literal["mean", "median"] = doc(
         "what meta_center_logits subtracts: the batch mean of the logits, or their median, "
         "so that the bound's window runs from the median weight / sqrt(weight_ratio) to "
-        "the median weight * sqrt(weight_ratio), where bc-state-adv clips its exponent; "
-        "with the mean, walker2d-medium-replay's largest final weights reached 10-56 times "
-        "the batch mean, the clipped member's 6-9 (benchmarks/results/vaco-design.md)",
+        "the median weight * sqrt(weight_ratio), where bc-state-adv clips its exponent. "
+        "Tried because with the mean walker2d-medium-replay's largest final weights reached "
+        "10-56 times the batch mean, the clipped member's 6-9; in two grid cells the median "
+        "changed the weights hardly at all and capped neither (benchmarks/results/vaco-design.md)",
         "mean",
     )
     meta_q_input: Literal["standardized", "scaled", "raw"] = doc(
