@@ -159,6 +159,19 @@ algos:
     weight_ratio: 1000.0
     meta_center_logits: true
     policy_lr_schedule: cosine
+- label: vaco-msharp
+  algo: vaco
+  options:
+    outer_states: weighted
+    state_term: critic
+    action_term: 0.5
+    action_advantage: value
+    meta_use_advantage: true
+    meta_entropy: 0.25
+    weight_ratio: 1000.0
+    meta_center_logits: true
+    meta_center_by: median
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
