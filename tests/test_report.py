@@ -265,6 +265,45 @@ def test_report_of_committed_cells_without_checkpoints(
     assert not (tmp_path / "scores").exists()
 
 
+@pytest.mark.xdist_group("sweep_root")
+def test_report_of_chosen_columns_with_one_borrowed(
+    sweep_root: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--columns keeps labels in the order given; --add DIR:LABEL borrows a column that
+    another grid ran; a label in both, or one that no run has, is refused before writing."""
+    import shutil
+
+    skip = shutil.ignore_patterns("checkpoint.npz", "report")
+    grid, other = tmp_path / "grid", tmp_path / "other"
+    shutil.copytree(sweep_root, grid, ignore=skip)
+    shutil.copytree(sweep_root / "projectile-medium-expert" / "bc-awr", other / "ds" / "bc-awr")
+    shutil.rmtree(grid / "projectile-medium-expert" / "bc-awr")
+    out = tmp_path / "out"
+    args = ["report", str(grid), "--out", str(out), "--no-studies"]
+    assert main([*args, "--columns", "vaco-no-q,bc-awr,vaco", "--add", f"{other}:bc-awr"]) == 0
+    text = (out / "report.md").read_text()
+    header = next(line for line in text.splitlines() if line.startswith("| dataset |"))
+    assert header.split("|")[2:5] == [" vaco-no-q ", " bc-awr ", " vaco "]
+    assert "- bc-awr: `bc-awr`; borrowed from `other/`" in text
+    assert "Columns borrowed from other run directories: bc-awr (`other/`)" in text
+    assert "| projectile-medium-expert | vaco-no-q - bc-awr |" in text
+    assert main([*args, "--columns", "vaco,vaco-no-q"]) == 0
+    text = (out / "report.md").read_text()
+    header = next(line for line in text.splitlines() if line.startswith("| dataset |"))
+    assert header.split("|")[2:4] == [" vaco ", " vaco-no-q "] and "- bc-awr:" not in text
+    capsys.readouterr()
+    refused = tmp_path / "refused"
+    for extra, message in (
+        (["--columns", "vaco,nope"], "no runs labelled 'nope'"),
+        (["--add", f"{grid}:vaco"], "is both under"),
+        (["--add", str(other)], "expected DIR:LABEL"),
+    ):
+        assert main(["report", str(grid), "--out", str(refused), *extra]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+    assert not refused.exists()
+
+
 def test_evaluation_noise_by_hand(tmp_path: Path) -> None:
     from vaco.analysis.report import Group, evaluation_noise
 

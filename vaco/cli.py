@@ -279,11 +279,19 @@ class Report:
     """Where the report goes (default RUNS/report)."""
     no_studies: Flag = False
     """Skip the weight studies (Appendices F and G), which reload every VACO run."""
+    columns: str | None = None
+    """Only these labels, in this order (comma-separated): the table a paper would print,
+    out of a grid with many variants."""
+    add: tuple[str, ...] = ()
+    """DIR:LABEL[,LABEL...]: borrow those columns from another run directory, such as
+    a baseline another grid ran at the same protocol (several: `--add A:x B:y`)."""
 
     def main(self) -> int:
         from vaco.analysis.report import write_report
 
-        print(f"wrote {write_report(self.runs, self.out, not self.no_studies)}")
+        columns = [c for c in (self.columns or "").split(",") if c]
+        path = write_report(self.runs, self.out, not self.no_studies, columns, list(self.add))
+        print(f"wrote {path}")
         return 0
 
 

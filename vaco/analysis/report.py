@@ -132,6 +132,10 @@ class Group:
     simulators: set[tuple[str, str, str]] = field(default_factory=set)
     """(package, version the data were recorded with, version a run evaluated with), for
     each simulator package whose two versions differ."""
+    rank: int | None = None
+    """The column's place when the report was asked for chosen columns (``--columns``)."""
+    origin: str | None = None
+    """The run directory a borrowed column came from (``--add DIR:LABEL``)."""
 
 
 def collect(root: Path) -> dict[tuple[str, str], Group]:
@@ -186,6 +190,73 @@ def collect(root: Path) -> dict[tuple[str, str], Group]:
     if not groups:
         raise VacoError(f"{root}: no finished runs (result.json) below it; run a sweep first")
     return groups
+
+
+def borrowed_groups(specs: list[str]) -> dict[tuple[str, str], Group]:
+    """``--add DIR:LABEL[,LABEL...]``: those labels' runs from another run directory, such as
+    a column that another grid already ran at the same protocol."""
+    borrowed: dict[tuple[str, str], Group] = {}
+    for spec in specs:
+        directory, sep, names = spec.rpartition(":")
+        if not sep or not directory or not names:
+            raise VacoError(
+                f"--add {spec!r}: expected DIR:LABEL[,LABEL...], for example "
+                "benchmarks/results/table1-rebuilt:td3bc"
+            )
+        found = collect(Path(directory))
+        for label in names.split(","):
+            picked = {key: g for key, g in found.items() if key[1] == label}
+            if not picked:
+                have = ", ".join(sorted({lab for _, lab in found}))
+                raise VacoError(
+                    f"--add {spec!r}: no runs labelled {label!r} under {directory} (its labels: {have})"
+                )
+            for key, group in picked.items():
+                if key in borrowed:
+                    raise VacoError(f"--add: column {label!r} is borrowed twice; name it once")
+                group.origin = Path(directory).name
+                borrowed[key] = group
+    return borrowed
+
+
+def chosen_columns(
+    groups: dict[tuple[str, str], Group],
+    borrowed: dict[tuple[str, str], Group],
+    columns: list[str],
+    root: Path,
+) -> dict[tuple[str, str], Group]:
+    """The root's groups with the borrowed ones, kept to ``columns`` in that order (every
+    column when it is empty). A label that both hold is refused: which runs it means would
+    be a guess."""
+    own = {lab for _, lab in groups if not columns or lab in columns}
+    clash = sorted(own & {lab for _, lab in borrowed})
+    if clash:
+        raise VacoError(
+            f"column {clash[0]!r} is both under {root} and borrowed with --add; "
+            "leave it out of --columns or of --add"
+        )
+    merged = {**groups, **borrowed}
+    if not columns:
+        return merged
+    missing = [lab for lab in columns if lab not in {lab for _, lab in merged}]
+    if missing:
+        have = ", ".join(sorted({lab for _, lab in merged}))
+        raise VacoError(f"--columns: no runs labelled {missing[0]!r} (the labels found: {have})")
+    kept = {key: g for key, g in merged.items() if key[1] in columns}
+    for g in kept.values():
+        g.rank = columns.index(g.label)
+    return kept
+
+
+def borrowed_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
+    """Which columns came from other run directories (``--add``)."""
+    origins = sorted({(g.label, g.origin) for g in groups.values() if g.origin})
+    if not origins:
+        return []
+    return [
+        "- Columns borrowed from other run directories: "
+        + ", ".join(f"{label} (`{origin}/`)" for label, origin in origins)
+    ]
 
 
 def simulator_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
@@ -268,7 +339,7 @@ def score_table(
     success-rate column per method where the domain has one; then the same for each seed's
     mean of its last three evaluations; then ours against the paper's cited numbers."""
     paper = paper_scores()
-    labels = sorted({lab for d, lab in groups if d in datasets}, key=_label_order)
+    labels = _ordered((lab for d, lab in groups if d in datasets), groups)
     present = {lab: [groups[(d, lab)] for d in datasets if (d, lab) in groups] for lab in labels}
     success = [lab for lab in labels if any(g.successes for g in present[lab])]
 
@@ -401,7 +472,7 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
 
     stats: dict[tuple[str, str, str], tuple[float, float | None]] = {}
     for dataset in sorted({d for d, _ in groups}):
-        labels = sorted((lab for d, lab in groups if d == dataset), key=_label_order)
+        labels = _ordered((lab for d, lab in groups if d == dataset), groups)
         for i, a in enumerate(labels):
             for b in labels[i + 1 :]:
                 fa, fb = groups[(dataset, a)].finals, groups[(dataset, b)].finals
@@ -417,9 +488,8 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
         if len(members) < 2:
             continue
         name = f"**average** ({PAPER_TABLES[table].split(':')[0] if table else 'other datasets'})"
-        for a, b in sorted(
-            {(a, b) for _, a, b in stats}, key=lambda p: (_label_order(p[0]), _label_order(p[1]))
-        ):
+        place = {lab: i for i, lab in enumerate(_ordered((lab for _, lab in groups), groups))}
+        for a, b in sorted({(a, b) for _, a, b in stats}, key=lambda p: (place[p[0]], place[p[1]])):
             found = [stats.get((d, a, b), (0.0, None)) for d in members]
             ses = [se for _, se in found if se is not None]
             if len(ses) < len(members):
@@ -437,6 +507,13 @@ def _with_n(values: list[float]) -> str:
 def _label_order(label: str) -> tuple[int, str]:
     order = ["bc", "td3", "td3bc", "cql", "iql", "bc-value", "bc-awr", "vaco"]
     return (order.index(label) if label in order else len(order), label)
+
+
+def _ordered(labels: Any, groups: dict[tuple[str, str], Group]) -> list[str]:
+    """``labels`` in column order: as ``--columns`` listed them, else the paper's
+    algorithms first and the rest by name."""
+    ranks = {g.label: g.rank for g in groups.values() if g.rank is not None}
+    return sorted(set(labels), key=lambda lab: (ranks.get(lab, len(ranks)), *_label_order(lab)))
 
 
 def percent_difference_figure(
@@ -611,7 +688,7 @@ def wall_times(groups: dict[tuple[str, str], Group]) -> list[str]:
         "| algorithm | runs | updates per run | training s per run (median) | updates/s per seed (median) |",
         "|---|---|---|---|---|",
     ]
-    for lab in sorted(by_algo, key=_label_order):
+    for lab in _ordered(by_algo, groups):
         times = by_algo[lab]
         seconds = float(np.median([t for t, _ in times]))
         rate = float(np.median([u / max(t, 1e-9) for t, u in times]))
@@ -631,9 +708,11 @@ def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
     """One line per column: its algorithm, the options it set, VACO's path, and whether its
     runs standardised states."""
     lines = []
-    for label in sorted({g.label for g in groups.values()}, key=_label_order):
+    for label in _ordered((g.label for g in groups.values()), groups):
         g = next(g for g in groups.values() if g.label == label)
         parts = [f"`{g.algo}`"]
+        if g.origin:
+            parts.append(f"borrowed from `{g.origin}/`")
         if g.options:
             parts.append("options " + ", ".join(f"{k}={v}" for k, v in sorted(g.options.items())))
         path = {k: v for k, v in g.path.items() if k not in g.options}
@@ -647,12 +726,19 @@ def column_lines(groups: dict[tuple[str, str], Group]) -> list[str]:
     return lines
 
 
-def write_report(root: str | Path, out: str | Path | None = None, studies: bool = True) -> Path:
+def write_report(
+    root: str | Path,
+    out: str | Path | None = None,
+    studies: bool = True,
+    columns: list[str] | None = None,
+    add: list[str] | None = None,
+) -> Path:
     """Write report.md, scores.csv and the figures for the runs under ``root`` into ``out``
-    (default ROOT/report); returns the markdown's path."""
+    (default ROOT/report); returns the markdown's path. ``columns`` keeps those labels, in
+    that order; ``add`` borrows labels from other run directories (``DIR:LABEL[,LABEL]``)."""
     root = Path(root)
     out = Path(out) if out else root / "report"
-    groups = collect(root)
+    groups = chosen_columns(collect(root), borrowed_groups(add or []), columns or [], root)
     out.mkdir(parents=True, exist_ok=True)
     seeds = sorted({len(g.finals) for g in groups.values()})
     budgets = sorted({json.dumps(g.budget, sort_keys=True) for g in groups.values()})
@@ -676,6 +762,7 @@ def write_report(root: str | Path, out: str | Path | None = None, studies: bool 
         "",
         "- Runs made at: " + "; ".join(f"commit `{c}` on `{m}`" for c, m in stamps),
         *simulator_lines(groups),
+        *borrowed_lines(groups),
         f"- Seeds per cell: {', '.join(map(str, seeds))}",
         "- Budget: " + "; ".join(budgets),
         "",
