@@ -122,6 +122,12 @@ def test_sweep_on_a_local_ray(tmp_path: Path) -> None:
         report = run_sweep(
             SweepConfig.from_dict(grid), tmp_path, ray_address="local", progress_bar=False
         )
+
+        # its workers run at the priority of `vaco sweep`'s own, not Ray's default of 15
+        def niceness_of_a_worker() -> int:
+            return os.nice(0)
+
+        niceness = ray.get(ray.remote(num_cpus=1)(niceness_of_a_worker).remote())
     finally:
         ray.shutdown()
         if pinned is not None:
@@ -129,6 +135,7 @@ def test_sweep_on_a_local_ray(tmp_path: Path) -> None:
     assert report["done"] == ["projectile/bc/seed0"] and report["failed"] == {}
     result = json.loads((tmp_path / "projectile" / "bc" / "seed0" / "result.json").read_text())
     assert result["algo"] == "bc" and result["seeds"] == [0]
+    assert niceness == 0
 
 
 @pytest.mark.parametrize(

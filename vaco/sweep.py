@@ -390,7 +390,16 @@ def run_on_ray(
 
     if not ray.is_initialized():
         if address == "local":
-            ray.init(num_cpus=len(usable_cores()), include_dashboard=False, log_to_driver=False)
+            # Ray starts its workers at niceness 15, to yield to its own services and to any
+            # other process; the cells then crawl on a busy machine, where `vaco sweep`'s own
+            # workers run at 0 (importing JAX in a Ray worker beside three busy processes:
+            # 37.6 s at 15, 2.2 s at 0). A cluster's workers keep the cluster's setting.
+            ray.init(
+                num_cpus=len(usable_cores()),
+                include_dashboard=False,
+                log_to_driver=False,
+                _system_config={"worker_niceness": 0},
+            )
         else:
             ray.init(address=address, log_to_driver=False)
     env = {} if gpus_per_cell else {"env_vars": {"XLA_FLAGS": SINGLE_THREAD_FLAGS}}
