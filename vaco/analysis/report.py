@@ -238,9 +238,10 @@ def chosen_columns(
     merged = {**groups, **borrowed}
     if not columns:
         return merged
-    missing = [lab for lab in columns if lab not in {lab for _, lab in merged}]
+    found = {lab for _, lab in merged}
+    missing = [lab for lab in columns if lab not in found]
     if missing:
-        have = ", ".join(sorted({lab for _, lab in merged}))
+        have = ", ".join(sorted(found))
         raise VacoError(f"--columns: no runs labelled {missing[0]!r} (the labels found: {have})")
     kept = {key: g for key, g in merged.items() if key[1] in columns}
     for g in kept.values():
@@ -484,11 +485,11 @@ def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
                     se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
                 stats[(dataset, a, b)] = (diff, se)
                 lines.append(row(dataset, a, b, diff, se))
+    place = {lab: i for i, lab in enumerate(_ordered((lab for _, lab in groups), groups))}
     for table, members in datasets_by_table(groups):
         if len(members) < 2:
             continue
         name = f"**average** ({PAPER_TABLES[table].split(':')[0] if table else 'other datasets'})"
-        place = {lab: i for i, lab in enumerate(_ordered((lab for _, lab in groups), groups))}
         for a, b in sorted({(a, b) for _, a, b in stats}, key=lambda p: (place[p[0]], place[p[1]])):
             found = [stats.get((d, a, b), (0.0, None)) for d in members]
             ses = [se for _, se in found if se is not None]
