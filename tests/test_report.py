@@ -333,21 +333,46 @@ def test_decided_pairs_average_row_by_hand() -> None:
         ("Hopper-v5-medium-replay", "bc"): [20.0, 24.0],
         ("Hopper-v5-medium-replay", "iql"): [30.0, 31.0, 35.0],
     }
-    groups = {key: Group(key[0], key[1], key[1], finals=vals) for key, vals in finals.items()}
+    # last-3 means that reverse the medium-expert order: a budget where IQL still climbs
+    last3s = {
+        ("Hopper-v5-medium-expert", "bc"): [85.0, 95.0, 90.0],
+        ("Hopper-v5-medium-expert", "iql"): [100.0, 104.0],
+        ("Hopper-v5-medium-replay", "bc"): [21.0, 23.0],
+        ("Hopper-v5-medium-replay", "iql"): [29.0, 33.0, 31.0],
+    }
+    groups = {
+        key: Group(key[0], key[1], key[1], finals=vals, last3s=last3s[key])
+        for key, vals in finals.items()
+    }
     lines = decided_pairs(groups)
-    se = [
-        np.sqrt(
-            np.var(finals[(d, "bc")], ddof=1) / len(finals[(d, "bc")])
-            + np.var(finals[(d, "iql")], ddof=1) / len(finals[(d, "iql")])
+
+    def by_hand(values: dict[tuple[str, str], list[float]]) -> str:
+        se = [
+            np.sqrt(
+                np.var(values[(d, "bc")], ddof=1) / len(values[(d, "bc")])
+                + np.var(values[(d, "iql")], ddof=1) / len(values[(d, "iql")])
+            )
+            for d in ("Hopper-v5-medium-expert", "Hopper-v5-medium-replay")
+        ]
+        diff = np.mean(
+            [
+                np.mean(values[(d, "bc")]) - np.mean(values[(d, "iql")])
+                for d in ("Hopper-v5-medium-expert", "Hopper-v5-medium-replay")
+            ]
         )
-        for d in ("Hopper-v5-medium-expert", "Hopper-v5-medium-replay")
-    ]
-    diff = np.mean([90.0 - 65.0, 22.0 - 32.0])
-    two_se = 2 * np.sqrt(se[0] ** 2 + se[1] ** 2) / 2
-    assert lines[-1] == (
-        f"| **average** (Table 1) | bc - iql | {diff:+.1f} | {two_se:.1f} | "
-        f"{'yes' if abs(diff) > two_se else 'no'} |"
+        two_se = 2 * np.sqrt(se[0] ** 2 + se[1] ** 2) / 2
+        return f"{diff:+.1f} | {two_se:.1f} | {'yes' if abs(diff) > two_se else 'no'}"
+
+    assert (
+        lines[-1] == f"| **average** (Table 1) | bc - iql | {by_hand(finals)} | {by_hand(last3s)} |"
     )
+    expert = next(line for line in lines if line.startswith("| Hopper-v5-medium-expert |"))
+    # decided on both measures, in opposite directions
+    assert "| bc - iql | +25.0 |" in expert and "| yes | -12.0 |" in expert
+    assert expert.endswith("| yes |")
+    # runs that record no last-3 mean: the final's cells alone
+    groups[("Hopper-v5-medium-replay", "iql")].last3s = []
+    assert decided_pairs(groups)[-1].endswith(f"| {by_hand(finals)} | - | | |")
     # one seed on one dataset: no standard error there, so no average row
     groups[("Hopper-v5-medium-replay", "bc")] = Group(
         "Hopper-v5-medium-replay", "bc", "bc", finals=[20.0]

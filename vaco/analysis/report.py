@@ -448,56 +448,84 @@ def _average_rows(
     return out
 
 
+Stat = tuple[float, float | None]
+"""A difference of means and its standard error over seeds (None with fewer than two)."""
+
+
+def _difference(a: list[float], b: list[float]) -> Stat | None:
+    """Mean of ``a`` minus mean of ``b``, with ``sqrt(s_a^2 / n_a + s_b^2 / n_b)`` (ddof 1)."""
+    if not a or not b:
+        return None
+    diff = float(np.mean(a) - np.mean(b))
+    if min(len(a), len(b)) < 2:
+        return diff, None
+    return diff, float(np.sqrt(np.var(a, ddof=1) / len(a) + np.var(b, ddof=1) / len(b)))
+
+
+def _verdict(stat: Stat | None) -> str:
+    """The three table cells of one measure: difference, twice its s.e., decided."""
+    if stat is None:
+        return "- | |"
+    diff, se = stat
+    if se is None:
+        return f"{diff:+.1f} | | n < 2"
+    return f"{diff:+.1f} | {2 * se:.1f} | {'yes' if abs(diff) > 2 * se else 'no'}"
+
+
+def _average(found: list[Stat | None]) -> Stat | None:
+    """The mean of per-dataset differences, whose standard error is ``sqrt(sum_d se_d^2) / D``
+    (the datasets' seeds are independent runs); None unless every dataset has a standard error."""
+    if any(stat is None or stat[1] is None for stat in found):
+        return None
+    ses = [float(stat[1]) for stat in found if stat is not None and stat[1] is not None]
+    diffs = [stat[0] for stat in found if stat is not None]
+    return float(np.mean(diffs)), float(np.sqrt(np.sum(np.square(ses)))) / len(found)
+
+
 def decided_pairs(groups: dict[tuple[str, str], Group]) -> list[str]:
     """For every dataset and pair of methods: the difference of their mean final scores and
-    twice its standard error over seeds (``sqrt(s_a^2 / n_a + s_b^2 / n_b)``, ddof 1). A pair
-    is decided when the difference exceeds that; with fewer than two seeds it cannot be.
-    Then the same for the average over each paper table's datasets, where both methods have
-    two seeds or more on every one: the mean of the differences, whose standard error is
-    ``sqrt(sum_d se_d^2) / D`` (the datasets' seeds are independent runs)."""
+    twice its standard error over seeds, and the same for their last-3 means (the mean of each
+    seed's last three evaluations). A pair is decided on a measure when the difference exceeds
+    that; with fewer than two seeds it cannot be. Then the same for the average over each paper
+    table's datasets, where both methods have two seeds or more on every one."""
     lines = [
-        "Difference of mean final scores, and twice its standard error over seeds (ddof 1); "
+        "Difference of mean scores, and twice its standard error over seeds (ddof 1); "
         "`decided` when the difference is larger than that, so the seeds alone would not "
-        "explain it. An **average** row compares the means over a table's datasets (the score "
-        "table's average row), with the standard error of that mean.",
+        "explain it. It is given for the final score and for the last-3 mean: where the two "
+        "disagree, a method's score is still moving at the budget, and the budget, not the "
+        "method, decides the order. An **average** row compares the means over a table's "
+        "datasets (the score table's average row), with the standard error of that mean.",
         "",
-        "| dataset | pair | difference | 2 x s.e. | decided |",
-        "|---|---|---|---|---|",
+        "| dataset | pair | final: difference | 2 x s.e. | decided "
+        "| last-3: difference | 2 x s.e. | decided |",
+        "|---|---|---|---|---|---|---|---|",
     ]
 
-    def row(name: str, a: str, b: str, diff: float, se: float | None) -> str:
-        if se is None:
-            return f"| {name} | {a} - {b} | {diff:+.1f} | | n < 2 |"
-        verdict = "yes" if abs(diff) > 2 * se else "no"
-        return f"| {name} | {a} - {b} | {diff:+.1f} | {2 * se:.1f} | {verdict} |"
+    def row(name: str, a: str, b: str, final: Stat | None, last3: Stat | None) -> str:
+        return f"| {name} | {a} - {b} | {_verdict(final)} | {_verdict(last3)} |"
 
-    stats: dict[tuple[str, str, str], tuple[float, float | None]] = {}
+    stats: dict[tuple[str, str, str], tuple[Stat | None, Stat | None]] = {}
     for dataset in sorted({d for d, _ in groups}):
         labels = _ordered((lab for d, lab in groups if d == dataset), groups)
         for i, a in enumerate(labels):
             for b in labels[i + 1 :]:
-                fa, fb = groups[(dataset, a)].finals, groups[(dataset, b)].finals
-                if not fa or not fb:
+                ga, gb = groups[(dataset, a)], groups[(dataset, b)]
+                final = _difference(ga.finals, gb.finals)
+                if final is None:
                     continue
-                diff = float(np.mean(fa) - np.mean(fb))
-                se = None
-                if min(len(fa), len(fb)) >= 2:
-                    se = float(np.sqrt(np.var(fa, ddof=1) / len(fa) + np.var(fb, ddof=1) / len(fb)))
-                stats[(dataset, a, b)] = (diff, se)
-                lines.append(row(dataset, a, b, diff, se))
+                stats[(dataset, a, b)] = (final, _difference(ga.last3s, gb.last3s))
+                lines.append(row(dataset, a, b, *stats[(dataset, a, b)]))
     place = {lab: i for i, lab in enumerate(_ordered((lab for _, lab in groups), groups))}
     for table, members in datasets_by_table(groups):
         if len(members) < 2:
             continue
         name = f"**average** ({PAPER_TABLES[table].split(':')[0] if table else 'other datasets'})"
         for a, b in sorted({(a, b) for _, a, b in stats}, key=lambda p: (place[p[0]], place[p[1]])):
-            found = [stats.get((d, a, b), (0.0, None)) for d in members]
-            ses = [se for _, se in found if se is not None]
-            if len(ses) < len(members):
+            found = [stats.get((d, a, b), (None, None)) for d in members]
+            final = _average([f for f, _ in found])
+            if final is None:
                 continue
-            diffs = [diff for diff, _ in found]
-            se = float(np.sqrt(np.sum(np.square(ses)))) / len(members)
-            lines.append(row(name, a, b, float(np.mean(diffs)), se))
+            lines.append(row(name, a, b, final, _average([last for _, last in found])))
     return lines
 
 
