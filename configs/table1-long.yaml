@@ -13,6 +13,9 @@
 # rerun repeats them: states standardised for all three, and VACO as vaco-cos (outer_states
 # weighted, action_term 1, a cosine policy learning rate; configs/table1-normalized.yaml), the
 # locomotion default since 41b3a62. BC and IQL keep their own default constant rate.
+# td3bc is TD3+BC at the same budget (200k updates, states standardised as it always does):
+# at 50k it trails BC on this tier (configs/table1-rebuilt.yaml, five seeds), where on D4RL
+# at 1M it is far above; the column asks whether that too is the budget.
 name: table1-long
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
@@ -29,6 +32,7 @@ algos:
       outer_states: weighted
       action_term: 1.0
       policy_lr_schedule: cosine
+  - {label: td3bc, algo: td3bc}
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long
