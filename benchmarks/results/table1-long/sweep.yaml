@@ -35,6 +35,9 @@ algos:
     outer_states: weighted
     action_term: 1.0
     policy_lr_schedule: cosine
+- label: td3bc
+  algo: td3bc
+  options: {}
 seeds:
 - 0
 - 1
