@@ -1,0 +1,30 @@
+# Issue 19 point 1's budget question, asked on all four rebuilt tiers: at 50k updates per
+# phase (configs/table1-normalized.yaml, five seeds) the final score and the last-3 mean order
+# VACO against IQL in opposite directions, both decided, because IQL's hopper-medium-expert
+# policies are still rising at 50k (last-3 means about 37 points below their finals). The
+# 200k check on that tier (configs/table1-long.yaml) has IQL settled from 60k on. This grid is
+# table1-normalized's protocol at 100k updates per phase (VACO: 100k value steps, then 100k
+# bi-level steps; the baselines 100k updates), with the main columns only: BC and IQL with
+# the cosine policy schedule, TD3+BC, and VACO's locomotion default. It takes several sessions
+# on a 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml --commit` skips the
+# committed cells.
+name: table1-100k
+datasets:
+  - datasets/Hopper-v5-medium-expert.hdf5
+  - datasets/Hopper-v5-medium-replay.hdf5
+  - datasets/Walker2d-v5-medium-expert.hdf5
+  - datasets/Walker2d-v5-medium-replay.hdf5
+options: {normalize_states: true}
+algos:
+  - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
+  - {label: td3bc, algo: td3bc}
+  - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
+  - label: vaco-cos
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      policy_lr_schedule: cosine
+seeds: [0, 1, 2, 3, 4]
+run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
+out: benchmarks/results/table1-100k
