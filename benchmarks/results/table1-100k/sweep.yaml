@@ -1,0 +1,44 @@
+name: table1-100k
+datasets:
+- spec: datasets/Hopper-v5-medium-expert.hdf5
+  env: null
+- spec: datasets/Hopper-v5-medium-replay.hdf5
+  env: null
+- spec: datasets/Walker2d-v5-medium-expert.hdf5
+  env: null
+- spec: datasets/Walker2d-v5-medium-replay.hdf5
+  env: null
+algos:
+- label: bc-cos
+  algo: bc
+  options:
+    policy_lr_schedule: cosine
+- label: td3bc
+  algo: td3bc
+  options: {}
+- label: iql-cos
+  algo: iql
+  options:
+    policy_lr_schedule: cosine
+- label: vaco-cos
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    policy_lr_schedule: cosine
+seeds:
+- 0
+- 1
+- 2
+- 3
+- 4
+run:
+  steps: 100000
+  chunk: 1000
+  eval_every: 10000
+  eval_episodes: 10
+  final_eval_episodes: 50
+options:
+  normalize_states: true
+overrides: {}
+out: benchmarks/results/table1-100k
