@@ -475,10 +475,10 @@ def _verdict(stat: Stat | None) -> str:
 def _average(found: list[Stat | None]) -> Stat | None:
     """The mean of per-dataset differences, whose standard error is ``sqrt(sum_d se_d^2) / D``
     (the datasets' seeds are independent runs); None unless every dataset has a standard error."""
-    if any(stat is None or stat[1] is None for stat in found):
+    known = [(diff, se) for diff, se in (s for s in found if s is not None) if se is not None]
+    if len(known) < len(found):
         return None
-    ses = [float(stat[1]) for stat in found if stat is not None and stat[1] is not None]
-    diffs = [stat[0] for stat in found if stat is not None]
+    diffs, ses = zip(*known, strict=True)
     return float(np.mean(diffs)), float(np.sqrt(np.sum(np.square(ses)))) / len(found)
 
 
