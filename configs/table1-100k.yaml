@@ -5,7 +5,8 @@
 # 200k check on that tier (configs/table1-long.yaml) has IQL settled from 60k on. This grid is
 # table1-normalized's protocol at 100k updates per phase (VACO: 100k value steps, then 100k
 # bi-level steps; the baselines 100k updates), with the main columns only: BC and IQL with
-# the cosine policy schedule, TD3+BC, and VACO's locomotion default. It takes several sessions
+# the cosine policy schedule, TD3+BC, and VACO's locomotion default, with one VACO candidate
+# beside (vaco-val, below). It takes several sessions
 # on a 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml --commit` skips the
 # committed cells.
 name: table1-100k
@@ -24,6 +25,18 @@ algos:
     options:
       outer_states: weighted
       action_term: 1.0
+      policy_lr_schedule: cosine
+  # IQL's advantage as the action term over the data's states: strongest VACO on the Walker2d
+  # tiers at 50k (walker2d-medium-expert seed 0 116.2, walker2d-medium-replay 34.4 over 3 seeds)
+  # and weak on hopper-medium-expert (42.9, 92.6, 78.9), with IQL's late-rise instability
+  # there. The question for this column: does that settle at 100k as IQL's does?
+  - label: vaco-val
+    algo: vaco
+    options:
+      outer_states: data
+      action_term: 1.0
+      action_advantage: value
+      meta_use_advantage: true
       policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
