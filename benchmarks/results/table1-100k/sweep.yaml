@@ -26,6 +26,14 @@ algos:
     outer_states: weighted
     action_term: 1.0
     policy_lr_schedule: cosine
+- label: vaco-val
+  algo: vaco
+  options:
+    outer_states: data
+    action_term: 1.0
+    action_advantage: value
+    meta_use_advantage: true
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
