@@ -4,11 +4,10 @@
 # policies are still rising at 50k (last-3 means about 37 points below their finals). The
 # 200k check on that tier (configs/table1-long.yaml) has IQL settled from 60k on. This grid is
 # table1-normalized's protocol at 100k updates per phase (VACO: 100k value steps, then 100k
-# bi-level steps; the baselines 100k updates), with the main columns only: BC and IQL with
-# the cosine policy schedule, TD3+BC, and VACO's locomotion default, with one VACO candidate
-# beside (vaco-val, below). It takes several sessions
-# on a 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml --commit` skips the
-# committed cells.
+# bi-level steps; the baselines 100k updates): BC and IQL with the cosine policy schedule,
+# TD3+BC, VACO's locomotion default, and one VACO candidate beside them (vaco-val, below). It
+# takes several sessions on a 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml
+# --commit` skips the committed cells.
 name: table1-100k
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
