@@ -1,7 +1,7 @@
 """A sweep that outlives the machine it runs on: each finished cell is committed as it lands.
 
     python -m benchmarks.grid configs/table1-rebuilt.yaml [--labels bc,iql] [--cells 'Hopper-*/*/seed[34]']
-        [--workers 1] [--commit]
+        [--workers 1] [--commit] [--hours 2.5]
 
 The grid's output directory (the config's ``out``, under benchmarks/results/) is tracked by
 git. Before training, every dataset the selected cells train on that is missing and is one
@@ -17,7 +17,10 @@ started on a fresh clone skips the committed cells and continues where the last 
 stopped. With ``--commit``, each cell's small files (``COMMITTED``: the result, config,
 dataset summary, metrics and cell description, never its checkpoint or policies) are
 committed as soon as the cell finishes, one commit per cell, and only those paths, so other
-work in the tree is left alone. ``vaco report OUT`` renders whatever has finished.
+work in the tree is left alone. ``--hours H`` (the machine's time left) starts only the cells
+expected to finish within H hours, by the median time of this grid's finished cells of the
+same label and dataset, so no cell is cut off half-trained when the machine goes.
+``vaco report OUT`` renders whatever has finished.
 """
 
 from __future__ import annotations
@@ -182,6 +185,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--workers", type=int, default=None, help="cells side by side")
     parser.add_argument("--commit", action="store_true", help="commit each cell as it lands")
+    parser.add_argument(
+        "--hours",
+        type=float,
+        default=None,
+        help="the machine's time left: start only the cells expected to finish in it",
+    )
     args = parser.parse_args(argv)
     try:
         sweep = SweepConfig.load(args.config)
@@ -196,11 +205,14 @@ def main(argv: list[str] | None = None) -> int:
             progress_bar=False,
             on_done=commit_cell if args.commit else None,
             select=select,
+            hours=args.hours,
         )
     except VacoError as exc:
         print(f"vaco: error: {exc}", file=sys.stderr)
         return 2
     print(f"{len(report['done'])} cells finished, {len(report['failed'])} failed")
+    if report["left"]:
+        print(f"{len(report['left'])} cells left for a later start: {', '.join(report['left'])}")
     return 1 if report["failed"] else 0
 
 

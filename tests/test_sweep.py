@@ -17,7 +17,8 @@ import yaml
 
 from vaco.checkpoint import PROGRESS_KEY, read_progress
 from vaco.errors import VacoError
-from vaco.sweep import SweepConfig, live_worker, prepare_cell, run_sweep
+from vaco.results import RunResult
+from vaco.sweep import Cell, SweepConfig, expected_seconds, live_worker, prepare_cell, run_sweep
 
 GRID: dict[str, Any] = {
     "name": "tiny",
@@ -182,3 +183,48 @@ def test_a_sweep_restricted_to_some_cells_keeps_the_whole_grid(tmp_path: Path) -
         sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.label == "bc"
     )
     assert again["done"] == []
+
+
+def finished_cell(root: Path, key: str, wall: float, train: float) -> None:
+    """A result.json as a finished cell leaves it, with only the times that matter here."""
+    result = RunResult(
+        algo="bc",
+        dataset="projectile",
+        env_id=None,
+        seeds=[0],
+        wall_time_s=wall,
+        train_time_s=train,
+    )
+    (root / key).mkdir(parents=True)
+    (root / key / "result.json").write_text(json.dumps(result.to_dict()))
+
+
+def test_a_sweep_with_hours_left_starts_only_the_cells_that_fit(tmp_path: Path) -> None:
+    """--hours: a cell is expected to take what its finished peers took (same label and
+    dataset, else same label); one that would end past the limit is left, never started."""
+    finished_cell(tmp_path, "projectile/bc/seed0", wall=60.0, train=50.0)
+    # resumed: its wall time counts only its last start, its training time all of them
+    finished_cell(tmp_path, "projectile/vaco-r5/seed0", wall=1800.0, train=7300.0)
+    finished_cell(tmp_path, "other/vaco-r5/seed0", wall=100.0, train=90.0)
+    cell = {"algo": "vaco", "options": {}, "seed": 1}
+    cells = [
+        Cell(dataset="projectile", label="vaco-r5", **cell),
+        Cell(dataset="third", label="vaco-r5", **cell),
+        Cell(dataset="third", label="td3", **cell),
+    ]
+    assert expected_seconds(tmp_path, cells) == {
+        "projectile/vaco-r5/seed1": 7300.0,
+        "third/vaco-r5/seed1": (7300.0 + 100.0) / 2,  # no peer on its dataset: the label's median
+        "third/td3/seed1": None,
+    }
+    sweep = SweepConfig.from_dict({**GRID, "seeds": [0, 1], "run": {**GRID["run"], "steps": 50}})
+    report = run_sweep(
+        sweep, tmp_path, progress_bar=False, log=print, select=lambda c: c.seed == 1, hours=0.5
+    )
+    assert report["done"] == ["projectile/bc/seed1"] and not report["failed"]
+    assert report["left"] == ["projectile/vaco-r5/seed1"]
+    assert not list((tmp_path / "projectile" / "vaco-r5" / "seed1").glob("checkpoint*"))
+    with pytest.raises(VacoError, match="positive number of hours"):
+        run_sweep(sweep, tmp_path, progress_bar=False, hours=0)
+    with pytest.raises(VacoError, match="on Ray, leave it out"):
+        run_sweep(sweep, tmp_path, ray_address="local", progress_bar=False, hours=1)

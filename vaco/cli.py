@@ -240,6 +240,10 @@ class Sweep:
     """How often a cell whose process died is started again (it resumes)."""
     gpus_per_cell: float = 0.0
     """With --ray: GPUs each cell asks for (fractions share a GPU)."""
+    hours: float | None = None
+    """The machine's time left (a batch job's limit): start only the cells expected to finish
+    within this many hours, by the median time of the finished cells of the same algorithm
+    label (and dataset); the rest wait for the next start."""
     dry_run: Flag = False
     """List the cells and exit."""
     quiet: Flag = False
@@ -261,8 +265,13 @@ class Sweep:
             not self.quiet,
             max_retries=self.retries,
             gpus_per_cell=self.gpus_per_cell,
+            hours=self.hours,
         )
         print(f"{len(report['done'])} cells finished now; tables: vaco report {report['out']}")
+        if report["left"]:
+            print(
+                f"{len(report['left'])} cells left for a later start (they would not finish in time)"
+            )
         if report["failed"]:
             raise VacoError(f"{len(report['failed'])} cells failed: {', '.join(report['failed'])}")
         return 0

@@ -123,8 +123,10 @@ class RunResult:
             value = getattr(self, f.name)
             if f.name == "per_seed":
                 value = {str(s): entry.to_dict() for s, entry in value.items()}
-            elif value is None or (f.name == "evaluated_with" and not value):
-                continue
+            elif (value is None and f.default is not dataclasses.MISSING) or (
+                f.name == "evaluated_with" and not value
+            ):
+                continue  # an unset optional field; a required one (env_id) is kept, as null
             data[f.name] = value
         return data
 

@@ -17,13 +17,17 @@ side by side (one per core by default), or Ray tasks (`run_on_ray`) on a cluster
 cell (its result.json) is skipped; a cell whose process died resumes from its own
 checkpoint, so a resumed cell's numbers equal an uninterrupted one's; a cell another
 sweep's worker is running (`live_worker`) is left to it. `vaco report OUT`
-turns the directory into tables and figures.
+turns the directory into tables and figures. With ``hours``, a local sweep starts only the
+cells expected to finish in that time (`expected_seconds`), so a machine that goes away at a
+known time (a batch job's time limit) loses no half-trained cell; the rest are left for the
+next start.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -251,6 +255,31 @@ def cell_line(cell: Cell, result: RunResult, seconds: float | None = None) -> st
     return f"{cell.key}: {shown}{took}"
 
 
+def cell_seconds(result: RunResult) -> float | None:
+    """How long a finished cell took: its wall time, or its training time where that is
+    longer (a resumed cell's wall time counts only its last start; training time adds up)."""
+    times = [t for t in (result.wall_time_s, result.train_time_s) if t is not None]
+    return max(times) if times else None
+
+
+def expected_seconds(root: Path, cells: list[Cell]) -> dict[str, float | None]:
+    """Each cell's expected time: the median `cell_seconds` of the finished cells under
+    ``root`` with its label and dataset, else with its label, else None (no estimate)."""
+    by_pair: dict[tuple[str, str], list[float]] = {}
+    for path in sorted(root.glob("*/*/seed*/result.json")):
+        seconds = cell_seconds(RunResult.read(path))
+        if seconds is not None:
+            pair = (path.parents[2].name, path.parents[1].name)
+            by_pair.setdefault(pair, []).append(seconds)
+    expected: dict[str, float | None] = {}
+    for cell in cells:
+        same = by_pair.get((cell.dataset_name, cell.label))
+        if not same:
+            same = [t for (_, label), ts in by_pair.items() if label == cell.label for t in ts]
+        expected[cell.key] = statistics.median(same) if same else None
+    return expected
+
+
 def run_sweep(
     sweep: SweepConfig,
     out: str | Path | None = None,
@@ -262,12 +291,21 @@ def run_sweep(
     gpus_per_cell: float = 0.0,
     on_done: Callable[[Cell, Path], None] | None = None,
     select: Callable[[Cell], bool] | None = None,
+    hours: float | None = None,
 ) -> dict[str, Any]:
     """Run every unfinished cell of ``sweep`` into ``out`` (default: the config's ``out``,
     else runs/sweeps/NAME), locally or on Ray; ``on_done(cell, directory)`` is called as each
     cell finishes; with ``select``, only the cells it keeps run (the stored sweep.yaml is
-    still the whole grid). Returns ``{"done": [cell keys], "failed": {cell
-    key: message}}``."""
+    still the whole grid); with ``hours``, only the cells expected to finish within that
+    many hours from now start (`expected_seconds`; a cell with no estimate starts), in
+    the grid's order, a shorter cell taking a slot a longer one would overrun. Returns
+    ``{"done": [cell keys], "failed": {cell key: message}, "left": [cell keys that would
+    not have finished in time]}``."""
+    if hours is not None and hours <= 0:
+        raise VacoError(f"--hours {hours:g}: give the time left, a positive number of hours")
+    if hours is not None and ray_address is not None:
+        raise VacoError("--hours schedules local workers; on Ray, leave it out")
+    deadline = None if hours is None else time.monotonic() + hours * 3600.0
     root = Path(out or sweep.out or f"runs/sweeps/{sweep.name}")
     write_text(root / SWEEP_FILE, yaml.safe_dump(sweep.to_dict(), sort_keys=False))
     cells = [c for c in sweep.cells() if select is None or select(c)]
@@ -282,7 +320,7 @@ def run_sweep(
 
         bar = tqdm(total=len(cells), initial=len(cells) - len(todo), unit="cell", file=sys.stderr)
         log = bar.write
-    report: dict[str, Any] = {"done": [], "failed": {}, "out": str(root)}
+    report: dict[str, Any] = {"done": [], "failed": {}, "left": [], "out": str(root)}
 
     def finished(cell: Cell, result: RunResult | None, error: str | None, took: float) -> None:
         if result is not None:
@@ -300,7 +338,10 @@ def run_sweep(
         if ray_address is not None:
             run_on_ray(todo, dirs, ray_address, max_retries, finished, gpus_per_cell)
         else:
-            run_locally(todo, dirs, workers, max_retries, finished)
+            expected = expected_seconds(root, todo) if deadline is not None else {}
+            report["left"] = run_locally(
+                todo, dirs, workers, max_retries, finished, deadline, expected
+            )
     finally:
         if bar is not None:
             bar.close()
@@ -329,10 +370,14 @@ def run_locally(
     workers: int | None,
     max_retries: int,
     finished: Callable[[Cell, RunResult | None, str | None, float], None],
-) -> None:
+    deadline: float | None = None,
+    expected: dict[str, float | None] | None = None,
+) -> list[str]:
     """Cells side by side, one single-threaded process per core (``workers`` of them, pinned
     one to each core only when they fill the machine: `slot_cores`); a cell
-    whose process is killed by a signal is started again (it resumes from its checkpoint)."""
+    whose process is killed by a signal is started again (it resumes from its checkpoint).
+    With ``deadline`` (`time.monotonic`), a cell whose ``expected`` seconds would end past
+    it is not started; returns those cells' keys."""
     from vaco.loop.parallel import exited, slot_cores, start_worker, worker_error
 
     available = usable_cores()
@@ -342,8 +387,14 @@ def run_locally(
     running: dict[int, tuple[Cell, float]] = {}
     procs: dict[int, subprocess.Popen[bytes]] = {}
     tries: dict[str, int] = {}
+    left: list[str] = []
     while queue or running:
         free = [s for s in range(slots) if s not in running]
+        if deadline is not None:  # time only runs out: a cell that does not fit now never will
+            now, takes = time.monotonic(), expected or {}
+            late = [c for c in queue if now + (takes.get(c.key) or 0.0) > deadline]
+            left += [c.key for c in late]
+            queue = [c for c in queue if c not in late]
         while queue and free:
             cell = queue.pop(0)
             directory = dirs[cell.key]
@@ -369,6 +420,7 @@ def run_locally(
                 queue.insert(0, cell)  # killed by a signal: resume it first
             else:
                 finished(cell, None, worker_error(directory, f"exit {code}"), took)
+    return left
 
 
 def run_on_ray(
