@@ -420,7 +420,7 @@ def run_locally(
                 queue.insert(0, cell)  # killed by a signal: resume it first
             else:
                 finished(cell, None, worker_error(directory, f"exit {code}"), took)
-    return left
+    return [c.key for c in cells if c.key in left]  # in the grid's order
 
 
 def run_on_ray(
