@@ -387,14 +387,14 @@ def run_locally(
     running: dict[int, tuple[Cell, float]] = {}
     procs: dict[int, subprocess.Popen[bytes]] = {}
     tries: dict[str, int] = {}
-    left: list[str] = []
+    takes = expected or {}
+    left: set[str] = set()
     while queue or running:
         free = [s for s in range(slots) if s not in running]
         if deadline is not None:  # time only runs out: a cell that does not fit now never will
-            now, takes = time.monotonic(), expected or {}
-            late = [c for c in queue if now + (takes.get(c.key) or 0.0) > deadline]
-            left += [c.key for c in late]
-            queue = [c for c in queue if c not in late]
+            now = time.monotonic()
+            left |= {c.key for c in queue if now + (takes.get(c.key) or 0.0) > deadline}
+            queue = [c for c in queue if c.key not in left]
         while queue and free:
             cell = queue.pop(0)
             directory = dirs[cell.key]
