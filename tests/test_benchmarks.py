@@ -29,6 +29,7 @@ import pytest
         "pixels",
         "weight_fit",
         "weight_families",
+        "resample_by_weights",
     ],
 )
 def test_benchmark_modules_import(name: str) -> None:
@@ -303,3 +304,32 @@ def test_blas_kernels_are_pinned_before_numpy_loads(monkeypatch: pytest.MonkeyPa
     ).stdout.strip()
     if "openblas" in shown and blas.has_avx2():
         assert shown.endswith(blas.PINNED), shown
+
+
+def test_resampling_by_weights_keeps_tier_shares_and_draws_only_weighted_rows(
+    tmp_path: Path,
+) -> None:
+    """`resample_by_weights`: ``tiers`` spreads each tier's weight evenly over its rows;
+    ``weights`` never draws a row of weight 0, and the draw is a loadable dataset."""
+    from benchmarks.resample_by_weights import resample, row_probabilities
+    from vaco.data import load_dataset, write_hdf5
+
+    toy = load_dataset("projectile")
+    index = np.arange(toy.n_transitions, dtype=np.float32)[:, None]  # a row's id, carried along
+    source = toy.replace(observations=np.hstack([index, toy.observations[:, 1:]]))
+    ids = source.episode_ids
+    half = source.n_episodes // 2
+    tier_names = np.where(np.arange(source.n_episodes) < half, "medium", "expert")
+    weights = np.where(ids < half, 0.0, 1.0) + np.where(ids % 3 == 0, 2.0, 0.0)
+    scores = {"transition_weight": weights, "episode_id": ids, "episode_tier": tier_names}
+    even = row_probabilities(scores, "tiers")
+    expert = ids >= half
+    assert np.isclose(even.sum(), 1.0) and np.ptp(even[expert]) < 1e-12
+    assert np.isclose(even[expert].sum(), weights[expert].sum() / weights.sum())
+    drawn = resample(source, row_probabilities(scores, "weights"), seed=0)
+    assert drawn.n_transitions == source.n_transitions
+    rows = drawn.observations[:, 0].astype(np.int64)
+    assert (weights[rows] > 0).all() and (np.diff(rows) >= 0).all()
+    assert len(np.unique(rows)) < len(rows)  # drawn with replacement
+    back = load_dataset(str(write_hdf5(drawn, tmp_path / "drawn.hdf5")))
+    np.testing.assert_array_equal(back.actions, drawn.actions)
