@@ -46,6 +46,13 @@ algos:
     outer_states: weighted
     action_term: 3.0
     policy_lr_schedule: cosine
+- label: vaco-r5
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    weight_ratio: 5.0
+    policy_lr_schedule: cosine
 - label: vaco-adv
   algo: vaco
   options:
