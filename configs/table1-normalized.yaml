@@ -106,7 +106,7 @@ algos:
   # vaco-cos with the bound's window narrowed from 20 to 5: the rows every episode starts in
   # sit on vaco-cos's floor (a twentieth of its largest weight), and a floor a fifth of the
   # largest weight leaves them a larger share while a tier threshold can still put 5/6 of
-  # the weight on the expert half (vaco-design.md, "The window narrowed").
+  # the weight on the expert half (vaco-design.md, "The third candidate").
   - label: vaco-r5
     algo: vaco
     options: {outer_states: weighted, action_term: 1.0, weight_ratio: 5.0, policy_lr_schedule: cosine}
