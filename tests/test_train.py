@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -274,6 +275,29 @@ def test_disk_full_is_reported(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
             progress_bar=False,
         )
     assert not list((tmp_path / "r").glob(".checkpoint*"))
+
+
+def test_the_result_names_the_commit_training_started_on(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import vaco.loop.train as loop
+    from vaco.loop.run import RunConfig
+
+    head = ["started"]  # the checkout's commit, which moves on once a checkpoint is written
+    save = loop.save_checkpoint
+
+    def save_then_commit(*args: Any, **kwargs: Any) -> Any:
+        head[0] = "moved on"
+        return save(*args, **kwargs)
+
+    monkeypatch.setattr(loop, "save_checkpoint", save_then_commit)
+    monkeypatch.setattr(loop, "stamp", lambda: {"commit": head[0], "machine": "here"})
+    config = RunConfig(
+        algo="bc", steps=20, chunk=20, seeds=(0,), options=dict(TINY), tensorboard=False
+    )
+    result = loop.train(config, tmp_path / "r", progress_bar=False)
+    assert head == ["moved on"] and result.commit == "started"
+    assert json.loads((tmp_path / "r" / "result.json").read_text())["commit"] == "started"
 
 
 def test_bad_cli_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

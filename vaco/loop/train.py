@@ -292,6 +292,8 @@ def train(
     """
     run_dir = RunDir(Path(out))
     run = _open_run(config, run_dir, resume)
+    # the code that trains is the code at the start: a long run outlives later commits
+    made = stamp()
     start_wall = time.perf_counter()
     if resolve_parallel(run.run) == "processes":
         from vaco.loop.parallel import train_in_processes
@@ -299,13 +301,16 @@ def train(
         state, progress = train_in_processes(run, run_dir, resume, progress_bar)
     else:
         state, progress = train_loop(run, run_dir, resume, progress_bar)
-    return finish(run, state, progress, run_dir, time.perf_counter() - start_wall)
+    return finish(run, state, progress, run_dir, time.perf_counter() - start_wall, made)
 
 
-def finish(run: Run, state: Any, progress: Progress, out: RunDir, wall: float) -> RunResult:
-    """Write result.json, the NumPy policies and the learning-curve plots."""
+def finish(
+    run: Run, state: Any, progress: Progress, out: RunDir, wall: float, made: dict[str, str]
+) -> RunResult:
+    """Write result.json, the NumPy policies and the learning-curve plots; ``made`` is the
+    commit and machine this training started on (`vaco.provenance.stamp`; for a resumed run,
+    those of its last start)."""
     per_seed_rate = progress.global_step / max(progress.train_time, 1e-9)
-    made = stamp()
     result = RunResult(
         algo=run.run.algo,
         dataset=run.dataset.info.name,
