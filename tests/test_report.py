@@ -399,3 +399,17 @@ def test_weight_studies_pass_over_pixel_runs(tmp_path: Path) -> None:
     group = Group(name, "vaco", "vaco", pixels=True, runs=[tmp_path / "seed0"])
     lines = weight_studies({(name, "vaco"): group}, tmp_path)
     assert lines[-1] == f"| {name}/vaco | seed0 | not studied on pixels | | | | |"
+
+
+def test_average_without_expert_only_where_the_table_has_expert_data() -> None:
+    from vaco.analysis.report import _average_rows
+
+    mixed = ["hopper-medium-expert-v2", "hopper-medium-replay-v2"]
+    means = {"bc": [("hopper-medium-expert-v2", 90.0), ("hopper-medium-replay-v2", 30.0)]}
+    assert _average_rows(mixed, ["bc"], means, 0) == ["| **average** | 60.0 |"]
+    with_expert = [*mixed, "hopper-expert-v2"]
+    means["bc"].append(("hopper-expert-v2", 111.0))
+    assert _average_rows(with_expert, ["bc"], means, 0) == [
+        "| **average** | 77.0 |",
+        "| **average without expert** | 60.0 |",
+    ]

@@ -26,6 +26,7 @@ import io
 import json
 import re
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -433,12 +434,13 @@ def _average_rows(
     means: dict[str, list[tuple[str, float]]],
     blanks: int,
 ) -> list[str]:
-    """The average over datasets, and without expert data, where every dataset has runs."""
+    """The average over datasets, where every dataset has runs, and the average without
+    expert data where the table has some (else the two rows would be the same)."""
     out = []
-    for title, keep in (
-        ("average", lambda d: True),
-        ("average without expert", lambda d: not is_expert(task_name(d), d)),
-    ):
+    rows: list[tuple[str, Callable[[str], bool]]] = [("average", lambda d: True)]
+    if any(is_expert(task_name(d), d) for d in datasets):
+        rows.append(("average without expert", lambda d: not is_expert(task_name(d), d)))
+    for title, keep in rows:
         cells = [f"**{title}**"]
         for lab in labels:
             kept = [m for m in means[lab] if keep(m[0])]
