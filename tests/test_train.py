@@ -148,6 +148,10 @@ def test_eval_reproduces_final_evaluation(
     evaluated = json.loads(capsys.readouterr().out)
     result = json.loads((out / "result.json").read_text())
     assert evaluated["score_mean"] == result["score_mean"]
+    for seed, returns in evaluated["episode_returns"].items():
+        assert len(returns) == result["eval_episodes"]
+        assert np.mean(returns) == pytest.approx(result["per_seed"][seed]["final"]["return"])
+    assert "episode_returns" not in result
     assert main(["eval", str(out), "--seed", "1", "--json"]) == 0
     one = json.loads(capsys.readouterr().out)
     assert one["per_seed"]["1"]["final"]["score"] == result["per_seed"]["1"]["final"]["score"]

@@ -171,7 +171,7 @@ class Eval:
     seed: int | None = None
     """Only this seed."""
     json: Flag = False
-    """Print one JSON object."""
+    """Print one JSON object, with each episode's return per seed (episode_returns)."""
 
     def main(self) -> int:
         from vaco.loop.run import evaluate_run

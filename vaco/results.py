@@ -111,6 +111,10 @@ class RunResult:
     updates_per_s_total: float | None = None
     evaluated_with: dict[str, str] = field(default_factory=dict)
     """Simulator package versions the evaluations ran with."""
+    episode_returns: dict[str, list[float]] | None = None
+    """Per seed, each episode's return: set by a re-evaluation (`vaco eval`), where a seed's
+    spread (a few early falls beside many full episodes, or returns spread evenly) says how
+    its policy fails; a training run's result.json leaves it out."""
     commit: str | None = None
     machine: str | None = None
 

@@ -484,6 +484,10 @@ def evaluate_run(
         env_id=run.env_id,
         seeds=seeds,
         **summarize(run, [evaluated.record(-1)], seeds),
+        episode_returns={
+            str(s): [float(r) for r in returns]
+            for s, returns in zip(seeds, evaluated.returns, strict=True)
+        },
     )
 
 
