@@ -478,16 +478,14 @@ def evaluate_run(
         run.close_envs()
     if evaluated is None:
         raise VacoError("no evaluation environment; pass --env when training")
+    record = evaluated.record(-1)
     return RunResult(
         algo=run.run.algo,
         dataset=run.dataset.info.name,
         env_id=run.env_id,
         seeds=seeds,
-        **summarize(run, [evaluated.record(-1)], seeds),
-        episode_returns={
-            str(s): [float(r) for r in returns]
-            for s, returns in zip(seeds, evaluated.returns, strict=True)
-        },
+        **summarize(run, [record], seeds),
+        episode_returns=dict(zip(map(str, seeds), record.returns, strict=True)),
     )
 
 
