@@ -151,7 +151,9 @@ def test_eval_reproduces_final_evaluation(
     for seed, returns in evaluated["episode_returns"].items():
         assert len(returns) == result["eval_episodes"]
         assert np.mean(returns) == pytest.approx(result["per_seed"][seed]["final"]["return"])
-    assert "episode_returns" not in result
+    for lengths in evaluated["episode_lengths"].values():
+        assert len(lengths) == result["eval_episodes"] and min(lengths) >= 1
+    assert "episode_returns" not in result and "episode_lengths" not in result
     assert main(["eval", str(out), "--seed", "1", "--json"]) == 0
     one = json.loads(capsys.readouterr().out)
     assert one["per_seed"]["1"]["final"]["score"] == result["per_seed"]["1"]["final"]["score"]

@@ -171,7 +171,8 @@ class Eval:
     seed: int | None = None
     """Only this seed."""
     json: Flag = False
-    """Print one JSON object, with each episode's return per seed (episode_returns)."""
+    """Print one JSON object, with each episode's return and length per seed
+    (episode_returns, episode_lengths)."""
 
     def main(self) -> int:
         from vaco.loop.run import evaluate_run

@@ -52,11 +52,13 @@ class EvalRecord:
 
 
 class Episodes(NamedTuple):
-    """Per seed and episode: the return, and the success metric (None when the env has
-    none): 1/0 for a goal reached at any step, or the number of tasks completed."""
+    """Per seed and episode: the return, the success metric (None when the env has none):
+    1/0 for a goal reached at any step, or the number of tasks completed, and the number of
+    steps the episode lasted (an early termination shows as a short one)."""
 
     returns: np.ndarray
     success: np.ndarray | None
+    lengths: np.ndarray | None = None
 
     def record(self, step: int) -> EvalRecord:
         """The evaluation as a run keeps it."""
@@ -160,6 +162,7 @@ def _evaluate(
     returns = np.zeros((n_seeds, episodes))
     success = np.zeros((n_seeds, episodes))
     alive = np.ones((n_seeds, episodes), bool)
+    lengths = np.zeros((n_seeds, episodes), np.int64)
     limit = max_steps or 100_000
     for _ in range(limit):
         if not alive.any():
@@ -171,10 +174,11 @@ def _evaluate(
                     continue
                 obs, reward, terminated, truncated, info = envs[i][k].step(actions[i, k])
                 returns[i, k] += float(reward)
+                lengths[i, k] += 1
                 success[i, k] = _episode_success(spec.success, info, success[i, k])
                 obs_batch[i, k] = spec.observe(obs)
                 if terminated or truncated:
                     alive[i, k] = False
     if own:
         pool.close()
-    return Episodes(returns, None if spec.success == "none" else success)
+    return Episodes(returns, None if spec.success == "none" else success, lengths)

@@ -115,6 +115,9 @@ class RunResult:
     """Per seed, each episode's return: set by a re-evaluation (`vaco eval`), where a seed's
     spread (a few early falls beside many full episodes, or returns spread evenly) says how
     its policy fails; a training run's result.json leaves it out."""
+    episode_lengths: dict[str, list[int]] | None = None
+    """Per seed, each episode's length in steps, beside ``episode_returns`` (a fall shows as
+    a short episode); set by a re-evaluation only, as ``episode_returns`` is."""
     commit: str | None = None
     machine: str | None = None
 

@@ -175,7 +175,7 @@ class Loop:
         episodes = self.run.evaluate(self.carry.state, n)
         if episodes is None:
             return
-        returns, success = episodes
+        returns, success = episodes.returns, episodes.success
         g = self.progress.global_step
         self.progress.evals.append(episodes.record(g))
         for i, seed in enumerate(self.run.seeds):
