@@ -1,0 +1,24 @@
+sweep: table1-100k
+label: td3bc
+algo: td3bc
+dataset: datasets/Walker2d-v5-medium-replay.hdf5
+dataset_name: Walker2d-v5-medium-replay
+seed: 4
+run:
+  algo: td3bc
+  dataset: datasets/Walker2d-v5-medium-replay.hdf5
+  seeds:
+  - 4
+  steps: 100000
+  chunk: 1000
+  eval_every: 10000
+  eval_episodes: 10
+  final_eval_episodes: 50
+  env: null
+  ref_min: null
+  ref_max: null
+  options:
+    normalize_states: true
+  tensorboard: false
+  tensorboard_dir: null
+  parallel: vmap
