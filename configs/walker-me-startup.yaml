@@ -5,16 +5,13 @@
 # (benchmarks/startup_mix.py; --keep-start 0.15 and --medium-start 1.9 are the shares vaco-cos
 # seed 3's final weights give, see vaco-design.md):
 #   python -m benchmarks.startup_mix datasets/Walker2d-v5-medium-expert.hdf5 datasets/Walker2d-v5-medium-expert-start_expert.hdf5
-#   ... start_starved.hdf5 --keep-start 0.15
-#   ... start_mixed.hdf5 --medium-start 1.9
 #   ... start_vaco.hdf5 --keep-start 0.15 --medium-start 1.9
-# expert: the expert half as it is; starved: its start-up rows at 0.15 of their share;
-# mixed: medium start-up rows added, 1.9 for each expert one; vaco: both, VACO's profile.
+# expert: the expert half as it is; vaco: its start-up rows kept at 0.15 of their share, and
+# 1.9 medium start-up rows added for each expert one, VACO's profile. (--keep-start alone or
+# --medium-start alone would split the two; with the profile harmless, they were not run.)
 name: walker-me-startup
 datasets:
   - datasets/Walker2d-v5-medium-expert-start_expert.hdf5
-  - datasets/Walker2d-v5-medium-expert-start_starved.hdf5
-  - datasets/Walker2d-v5-medium-expert-start_mixed.hdf5
   - datasets/Walker2d-v5-medium-expert-start_vaco.hdf5
 options: {normalize_states: true}
 algos:
