@@ -2,10 +2,6 @@ name: walker-me-startup
 datasets:
 - spec: datasets/Walker2d-v5-medium-expert-start_expert.hdf5
   env: null
-- spec: datasets/Walker2d-v5-medium-expert-start_starved.hdf5
-  env: null
-- spec: datasets/Walker2d-v5-medium-expert-start_mixed.hdf5
-  env: null
 - spec: datasets/Walker2d-v5-medium-expert-start_vaco.hdf5
   env: null
 algos:
