@@ -8,10 +8,16 @@ put on the data, without VACO's bi-level dynamics:
 
 - ``--mode weights``: each row's own meta weight;
 - ``--mode tiers``: the weights' total on each tier (expert, medium) spread evenly over that
-  tier's rows, so the two tiers keep their shares and every row inside a tier weighs the same.
+  tier's rows, so the two tiers keep their shares and every row inside a tier weighs the same;
+- ``--mode awr``: IQL's policy weights ``min(exp(beta A), 100)`` from the same run's critic
+  (``transition_advantage``, Q - V), on every row: IQL's policy extraction as data;
+- ``--mode tiers-awr``: the tiers' shares of ``tiers``, spread inside each tier by IQL's
+  weights, so the tiers are ranked as VACO ranks them and the actions inside a tier as IQL
+  ranks them.
 
-BC on the two tells whether VACO's score comes from how much weight each tier gets or from
-how the weights are spread inside a tier (issue 19, benchmarks/results/vaco-design.md). The
+BC on the first two tells whether VACO's score comes from how much weight each tier gets or
+from how the weights are spread inside a tier; the last two, whether ranking the actions
+inside a tier adds what ranking the tiers cannot (issue 19, benchmarks/results/vaco-design.md). The
 rows' episode boundaries are those of the rows drawn, so episode statistics of the output
 mean nothing; only its transitions do.
 
@@ -27,10 +33,13 @@ import sys
 
 import numpy as np
 
+from vaco.analysis.scoring import iql_weights
 from vaco.data.d4rl import write_hdf5
 from vaco.data.dataset import TRANSITION_KEYS, Dataset
 from vaco.data.sources import load_dataset
 from vaco.errors import VacoError
+
+MODES = ("weights", "tiers", "awr", "tiers-awr")
 
 
 def row_probabilities(scores: dict[str, np.ndarray], mode: str) -> np.ndarray:
@@ -38,11 +47,17 @@ def row_probabilities(scores: dict[str, np.ndarray], mode: str) -> np.ndarray:
     weights = np.asarray(scores["transition_weight"], dtype=np.float64)
     if mode == "weights":
         return weights / weights.sum()
+    if mode in ("awr", "tiers-awr"):
+        inside = iql_weights(np.asarray(scores["transition_advantage"])).astype(np.float64)
+    else:
+        inside = np.ones_like(weights)
+    if mode == "awr":
+        return inside / inside.sum()
     tiers = np.asarray(scores["episode_tier"])[np.asarray(scores["episode_id"])]
     probs = np.empty_like(weights)
     for tier in np.unique(tiers):
         rows = tiers == tier
-        probs[rows] = weights[rows].sum() / rows.sum()
+        probs[rows] = weights[rows].sum() * inside[rows] / inside[rows].sum()
     return probs / probs.sum()
 
 
@@ -66,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("dataset", help="the dataset the weights were scored on")
     parser.add_argument("weights", help="weights.npz from `vaco data score`")
     parser.add_argument("out", help="the hdf5 file to write")
-    parser.add_argument("--mode", choices=("weights", "tiers"), default="weights")
+    parser.add_argument("--mode", choices=MODES, default="weights")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     try:

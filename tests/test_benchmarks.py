@@ -310,7 +310,9 @@ def test_resampling_by_weights_keeps_tier_shares_and_draws_only_weighted_rows(
     tmp_path: Path,
 ) -> None:
     """`resample_by_weights`: ``tiers`` spreads each tier's weight evenly over its rows;
-    ``weights`` never draws a row of weight 0, and the draw is a loadable dataset."""
+    ``awr`` draws by IQL's weights; ``tiers-awr`` keeps ``tiers``' shares with IQL's order
+    inside each; ``weights`` never draws a row of weight 0, and the draw is a loadable
+    dataset."""
     from benchmarks.resample_by_weights import resample, row_probabilities
     from vaco.data import load_dataset, write_hdf5
 
@@ -326,6 +328,14 @@ def test_resampling_by_weights_keeps_tier_shares_and_draws_only_weighted_rows(
     expert = ids >= half
     assert np.isclose(even.sum(), 1.0) and np.ptp(even[expert]) < 1e-12
     assert np.isclose(even[expert].sum(), weights[expert].sum() / weights.sum())
+    advantage = np.where(ids % 2 == 0, 1.0, 0.0)  # IQL's weights: e^3 against 1
+    scores["transition_advantage"] = advantage
+    awr = row_probabilities(scores, "awr")
+    assert np.isclose(awr[advantage == 1].max() / awr[advantage == 0].max(), np.exp(3.0))
+    mixed = row_probabilities(scores, "tiers-awr")  # the tiers' shares, IQL's order inside
+    assert np.isclose(mixed[expert].sum(), even[expert].sum())
+    inside = expert & (advantage == 1)
+    assert np.isclose(mixed[inside].max() / mixed[expert & (advantage == 0)].max(), np.exp(3.0))
     drawn = resample(source, row_probabilities(scores, "weights"), seed=0)
     assert drawn.n_transitions == source.n_transitions
     rows = drawn.observations[:, 0].astype(np.int64)
