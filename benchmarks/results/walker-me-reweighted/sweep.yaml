@@ -4,6 +4,10 @@ datasets:
   env: null
 - spec: datasets/Walker2d-v5-medium-expert-vacow-tiers.hdf5
   env: null
+- spec: datasets/Walker2d-v5-medium-expert-vacow-awr.hdf5
+  env: null
+- spec: datasets/Walker2d-v5-medium-expert-vacow-tiers-awr.hdf5
+  env: null
 algos:
 - label: bc-cos
   algo: bc
