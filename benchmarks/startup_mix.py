@@ -3,9 +3,10 @@
 On walker2d-medium-expert `vaco-cos`'s policies fall early in a few of their 50 final
 episodes, where IQL's do not, and its weights put the first 100 steps of every episode at the
 bound's floor: the expert half's first 100 steps get 1.6% of the weight and the medium half's
-3.0% (seed 3, `vaco data score`; benchmarks/results/vaco-design.md). So the data the policy
-clones holds the expert's start-up at about 0.18 of its share of the expert rows, and an
-episode's start is mostly medium behaviour, 1.9 medium start-up rows for each expert one.
+3.0% (seed 3, `vaco data score`; benchmarks/results/vaco-design.md). The first 100 steps are
+12% of the expert half's rows, so the data the policy clones holds the expert's start-up at
+about 0.15 of its share of the expert rows, and an episode's start is mostly medium
+behaviour, 1.9 medium start-up rows for each expert one.
 
 This writes that profile as plain data, from the tier's expert half and whole episodes, so
 that plain BC on it tells whether the profile alone makes a policy fall:
@@ -21,7 +22,7 @@ inside each episode. The medium rows come first and the expert ones after them, 
 metadata's ``part_tiers`` and ``part_transitions`` say so, as a recorded tier's do.
 
     python -m benchmarks.startup_mix datasets/Walker2d-v5-medium-expert.hdf5 \
-        datasets/Walker2d-v5-medium-expert-start_vaco.hdf5 --keep-start 0.18 --medium-start 1.9
+        datasets/Walker2d-v5-medium-expert-start_vaco.hdf5 --keep-start 0.15 --medium-start 1.9
 """
 
 from __future__ import annotations

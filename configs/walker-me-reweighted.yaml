@@ -8,8 +8,9 @@
 #   ... --mode awr and --mode tiers-awr, to ...-vacow-awr.hdf5 and ...-vacow-tiers-awr.hdf5
 # vacow-weights: each row drawn by its own weight; vacow-tiers: the same tier shares, even
 # inside each tier; vacow-awr: IQL's weights exp(3 A) from the same critic, every row;
-# vacow-tiers-awr: the tier shares of vacow-tiers, spread inside each tier by IQL's weights. The checkpoint the weights come from is not committed, so a fresh clone
-# re-runs that cell first.
+# vacow-tiers-awr: the tier shares of vacow-tiers, spread inside each tier by IQL's weights.
+# The checkpoint the weights come from is not committed, so a fresh clone re-runs that cell
+# first.
 name: walker-me-reweighted
 datasets:
   - datasets/Walker2d-v5-medium-expert-vacow-weights.hdf5

@@ -295,7 +295,7 @@ def test_reused_environments_give_the_episodes_of_fresh_ones(
             assert got.success is not None
             np.testing.assert_array_equal(got.success, fresh.success)
     assert len(fresh_obs) > 2 and not np.array_equal(fresh_obs[0], fresh_obs[-1])
-    assert fresh.lengths is not None  # the policy is called once per step the longest lasts
+    # the policy is called once per step the longest episode lasts
     assert fresh.lengths.max() == len(fresh_obs) and 1 <= fresh.lengths.min() <= STEPS
     assert not np.array_equal(fresh_obs[0, 0, 0], fresh_obs[0, 1, 1])  # episodes differ
 

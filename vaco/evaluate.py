@@ -58,7 +58,7 @@ class Episodes(NamedTuple):
 
     returns: np.ndarray
     success: np.ndarray | None
-    lengths: np.ndarray | None = None
+    lengths: np.ndarray
 
     def record(self, step: int) -> EvalRecord:
         """The evaluation as a run keeps it."""

@@ -486,9 +486,7 @@ def evaluate_run(
         seeds=seeds,
         **summarize(run, [record], seeds),
         episode_returns=dict(zip(map(str, seeds), record.returns, strict=True)),
-        episode_lengths=None
-        if evaluated.lengths is None
-        else dict(zip(map(str, seeds), evaluated.lengths.tolist(), strict=True)),
+        episode_lengths=dict(zip(map(str, seeds), evaluated.lengths.tolist(), strict=True)),
     )
 
 
