@@ -37,6 +37,31 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       policy_lr_schedule: cosine
+  # The state term and IQL's advantage together: vaco-cos's weighted states (the episode
+  # ranking that meets point 3) with vaco-val's value action term (the action ranking IQL's
+  # weights have). Screened on walker2d-medium-expert's seed-2 critic (benchmarks/weight_fit.py,
+  # 3000 steps; weight-fit-walker2d-me-s2-wval*.json): 78% of the weight on the expert half,
+  # Pearson(episode weight, return) +0.92, Pearson(weight, Q - V) inside episodes +0.47.
+  - label: vaco-wval
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      action_advantage: value
+      meta_use_advantage: true
+      policy_lr_schedule: cosine
+  # The same with the bound's window at IQL's clip (100): screened at 80% on the expert half,
+  # +0.83, +0.40 inside episodes and 83% of the weight on a tenth of the rows (IQL's exp(3 A)
+  # on that critic: 39%, -0.37, +0.56, 89%), closest to vacow-tiers-awr's target.
+  - label: vaco-wval-r100
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 1.0
+      action_advantage: value
+      meta_use_advantage: true
+      weight_ratio: 100.0
+      policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-100k
