@@ -34,6 +34,23 @@ algos:
     action_advantage: value
     meta_use_advantage: true
     policy_lr_schedule: cosine
+- label: vaco-wval
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    action_advantage: value
+    meta_use_advantage: true
+    policy_lr_schedule: cosine
+- label: vaco-wval-r100
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 1.0
+    action_advantage: value
+    meta_use_advantage: true
+    weight_ratio: 100.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
