@@ -62,6 +62,11 @@ algos:
       meta_use_advantage: true
       weight_ratio: 100.0
       policy_lr_schedule: cosine
+  # A control, not a VACO column: IQL's policy extraction, min(exp(3 A), 100), on a critic
+  # frozen after a value phase, the two phases VACO runs (bc-awr; table1-normalized's awr-cos
+  # at 100k). Where every VACO column of a seed falls and IQL does not (walker2d-medium-expert
+  # seed 3), it says whether the two-phase critic or VACO's weights carry the fall.
+  - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-100k
