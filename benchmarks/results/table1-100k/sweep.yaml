@@ -51,6 +51,10 @@ algos:
     meta_use_advantage: true
     weight_ratio: 100.0
     policy_lr_schedule: cosine
+- label: awr-cos
+  algo: bc-awr
+  options:
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
