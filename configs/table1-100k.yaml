@@ -67,6 +67,11 @@ algos:
   # at 100k). Where every VACO column of a seed falls and IQL does not (walker2d-medium-expert
   # seed 3), it says whether the two-phase critic or VACO's weights carry the fall.
   - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
+  # The same weights floored at 100 / 20, so that no two differ by more than VACO's bound
+  # (weight_ratio 20) allows: the bound's own cost on that critic, apart from what VACO learns.
+  - label: awr-r20-cos
+    algo: bc-awr
+    options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-100k
