@@ -55,6 +55,11 @@ algos:
   algo: bc-awr
   options:
     policy_lr_schedule: cosine
+- label: awr-r20-cos
+  algo: bc-awr
+  options:
+    policy_lr_schedule: cosine
+    weight_ratio: 20.0
 seeds:
 - 0
 - 1
