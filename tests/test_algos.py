@@ -548,6 +548,28 @@ def test_bounded_meta_output_and_meta_step_counts() -> None:
     assert not same(once[1], twice[1])
 
 
+def test_awr_prior_starts_at_iqls_weights_and_learns_a_bounded_correction() -> None:
+    options = {"hidden": 16, "batch_size": 8, "meta_prior": "awr", "weight_ratio": 4.0}
+    algo = make_algorithm("vaco", 3, 2, options)
+    state = algo.init(jax.random.PRNGKey(0))
+    k1, k2 = jax.random.split(jax.random.PRNGKey(1))
+    obs, act = jax.random.normal(k1, (8, 3)), jnp.tanh(jax.random.normal(k2, (8, 2)))
+    batch = Batch(obs, act, jnp.ones(8), obs, jnp.zeros(8))
+    q = algo.q_fn(state.critic.q.params)(obs, act)
+    prior = awr_weights(q - algo.state_value(state, batch), 3.0, 100.0)
+    assert float(jnp.std(prior)) > 0.0  # a random critic's advantages differ
+    # the output layer starts at zero: the first weights are IQL's, scaled to mean 1
+    assert np.allclose(algo.weights_for(state, batch), prior / jnp.mean(prior), rtol=1e-5)
+    bilevel = algo.phases(4)[1]
+    for _ in range(4):
+        state, _ = bilevel.update(state, batch, jax.random.PRNGKey(2))
+    factor = np.asarray(algo.weights_for(state, batch) / prior)
+    assert factor.max() > factor.min() * (1 + 1e-4)  # the hypergradient moved the correction
+    assert factor.max() / factor.min() <= 4.0 + 1e-4  # within the window
+    with pytest.raises(VacoError, match="meta_output=bounded"):
+        make_algorithm("vaco", 3, 2, {**options, "meta_output": "softplus"})
+
+
 @pytest.mark.parametrize("name", ["bc", "iql", "vaco", "bc-awr"])
 def test_cosine_policy_lr_falls_to_zero_over_the_policy_phase(name: str) -> None:
     """policy_lr_schedule=cosine: the first policy step equals the constant rate's, the step

@@ -22,6 +22,8 @@ class MLP(nn.Module):
     hidden: Sequence[int]
     out: int
     dropout: float = 0.0
+    zero_output: bool = False
+    """Start the output layer at zero (so the network's output starts at 0 for every input)."""
 
     @nn.compact
     def __call__(self, x: jax.Array, deterministic: bool = True) -> jax.Array:
@@ -29,6 +31,8 @@ class MLP(nn.Module):
             x = nn.relu(nn.Dense(width)(x))
             if self.dropout > 0.0:
                 x = nn.Dropout(self.dropout, deterministic=deterministic)(x)
+        if self.zero_output:
+            return nn.Dense(self.out, kernel_init=nn.initializers.zeros)(x)
         return nn.Dense(self.out)(x)
 
 
@@ -78,6 +82,8 @@ class MetaScorer(nn.Module):
     into the bound's flat ends. ``center_by="median"`` subtracts their batch median instead,
     so the bound's window is the batch median's weight times ``ratio ** -0.5`` to
     ``ratio ** 0.5``, the window `state_advantage_weights` clips its exponent to.
+    ``zero_init``: the output layer starts at zero, so every logit starts at 0 (a uniform
+    factor, for a network that learns a correction to prior weights).
     """
 
     hidden: Sequence[int]
@@ -85,10 +91,11 @@ class MetaScorer(nn.Module):
     ratio: float = 20.0
     center: bool = False
     center_by: str = "mean"
+    zero_init: bool = False
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
-        logits = MLP(self.hidden, 1)(x)[..., 0]
+        logits = MLP(self.hidden, 1, zero_output=self.zero_init)(x)[..., 0]
         if self.center:
             middle = jnp.median if self.center_by == "median" else jnp.mean
             logits = logits - middle(logits, axis=0, keepdims=True)

@@ -290,6 +290,18 @@ class VACOConfig(ValueConfig):
         "(vaco-design.md)",
         False,
     )
+    meta_prior: Literal["none", "awr"] = doc(
+        "none: the weights are the meta network's output (the paper). awr: the meta network's "
+        "bounded output multiplies IQL's advantage weights min(exp(meta_prior_beta (Q - V)), "
+        "meta_prior_max) from the frozen critic (no gradient), its output layer starting at "
+        "zero, so the bi-level phase starts from IQL's weights and learns a correction within "
+        "a factor sqrt(weight_ratio) either way: IQL's weights on VACO's own critic (bc-awr) "
+        "scored 6.5 points above the best learned VACO weights on walker2d-medium-expert "
+        "(vaco-design.md)",
+        "none",
+    )
+    meta_prior_beta: float = doc("meta_prior=awr: the inverse temperature beta (IQL's)", 3.0)
+    meta_prior_max: float = doc("meta_prior=awr: the clip of exp(beta (Q - V)) (IQL's)", 100.0)
     schedule: Literal["two-phase", "joint"] = doc(
         "two-phase (Algorithm 1) or joint (Algorithm 2)", "two-phase"
     )

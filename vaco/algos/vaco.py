@@ -40,7 +40,7 @@ from vaco.algos.base import (
 )
 from vaco.algos.bc import per_sample_bc_losses, weighted_bc_loss
 from vaco.algos.configs import VACOConfig
-from vaco.algos.iql import ValueAndPolicy
+from vaco.algos.iql import ValueAndPolicy, awr_weights
 from vaco.algos.value import ValueState
 from vaco.data.sampling import Batch
 from vaco.errors import VacoError
@@ -401,6 +401,11 @@ class VACO(ValueAndPolicy):
                 "meta_center_by says what meta_center_logits subtracts; "
                 "give meta_center_logits=true with it"
             )
+        if config.meta_prior == "awr" and config.meta_output != "bounded":
+            raise VacoError(
+                "meta_prior=awr learns a bounded correction to IQL's weights; "
+                "give meta_output=bounded with it"
+            )
         if not (config.meta_use_state or config.meta_use_action or config.meta_use_q):
             raise VacoError("the meta network needs at least one input; keep one of meta_use_*")
         super().__init__(config, obs_dim, act_dim)
@@ -411,8 +416,13 @@ class VACO(ValueAndPolicy):
             config.weight_ratio,
             config.meta_center_logits,
             config.meta_center_by,
+            zero_init=config.meta_prior == "awr",
         )
-        self.needs_v = config.action_advantage == "value" or config.state_term == "critic"
+        self.needs_v = (
+            config.action_advantage == "value"
+            or config.state_term == "critic"
+            or config.meta_prior == "awr"
+        )
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
             obs_dim * config.meta_use_state
@@ -432,9 +442,14 @@ class VACO(ValueAndPolicy):
             bilevel_step=jnp.zeros((), jnp.int32),
         )
 
-    def weight_fn(self, x: jax.Array) -> WeightFn:
+    def weight_fn(self, x: jax.Array, prior: jax.Array | None = None) -> WeightFn:
+        """The batch's weights as a function of the meta parameters: the meta network's
+        output on ``x``, times ``prior`` where there is one (`prior_weights`)."""
+
         def weights(meta_params: Any) -> jax.Array:
             w = self.meta.apply(meta_params, x)
+            if prior is not None:
+                w = w * prior
             return w / jnp.mean(w) if self.config.normalize_weights else w
 
         return weights
@@ -454,7 +469,9 @@ class VACO(ValueAndPolicy):
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
-        weight_fn = self.weight_fn(self.meta_features(state, batch, q_data))
+        weight_fn = self.weight_fn(
+            self.meta_features(state, batch, q_data), self.prior_weights(state, batch, q_data)
+        )
         sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
@@ -559,6 +576,15 @@ class VACO(ValueAndPolicy):
         pi = self.policy.net.apply(state.policy.params, batch.observations)
         return q - self.value.min_q(critic_params, batch.observations, pi)
 
+    def prior_weights(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array | None:
+        """With ``meta_prior=awr``, IQL's weights ``min(exp(beta (q - V)), max)`` of the batch
+        from the frozen critic, which the meta network's output multiplies; else None."""
+        cfg = self.config
+        if cfg.meta_prior != "awr":
+            return None
+        advantage = q - self.state_value(state, batch)
+        return awr_weights(advantage, cfg.meta_prior_beta, cfg.meta_prior_max)
+
     def meta_features(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array:
         """The meta network's input for ``batch``, whose frozen-critic Q is ``q``."""
         return meta_inputs(
@@ -572,4 +598,5 @@ class VACO(ValueAndPolicy):
     def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        return self.weight_fn(self.meta_features(state, batch, q))(state.meta.params)
+        features = self.meta_features(state, batch, q)
+        return self.weight_fn(features, self.prior_weights(state, batch, q))(state.meta.params)
