@@ -72,6 +72,23 @@ algos:
   - label: awr-r20-cos
     algo: bc-awr
     options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
+  # VACO from IQL's weights: the meta network's bounded output multiplies min(exp(3 A), 100)
+  # on the frozen critic (meta_prior=awr), starting at 1, so the bi-level phase learns a
+  # correction within a factor sqrt(20) either way from the outer objective over the weighted
+  # states alone (action_term 0: the prior orders the actions). awr-cos on the same critic is
+  # its pair. Screened on walker2d-medium-expert's seed-3 critic (3000 steps;
+  # weight-fit-walker2d-me-s3-prior-r20.json): 90% of the weight on the expert half,
+  # Pearson(episode weight, return) +0.93, inside episodes +0.34 (IQL's weights alone: 47%,
+  # -0.16, +0.67).
+  - label: vaco-awr
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 0.0
+      meta_use_advantage: true
+      meta_prior: awr
+      weight_ratio: 20.0
+      policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-100k
