@@ -60,6 +60,15 @@ algos:
   options:
     policy_lr_schedule: cosine
     weight_ratio: 20.0
+- label: vaco-awr
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 0.0
+    meta_use_advantage: true
+    meta_prior: awr
+    weight_ratio: 20.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
