@@ -5,9 +5,9 @@
 # 200k check on that tier (configs/table1-long.yaml) has IQL settled from 60k on. This grid is
 # table1-normalized's protocol at 100k updates per phase (VACO: 100k value steps, then 100k
 # bi-level steps; the baselines 100k updates): BC and IQL with the cosine policy schedule,
-# TD3+BC, VACO's locomotion default, and one VACO candidate beside them (vaco-val, below). It
-# takes several sessions on a 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml
-# --commit` skips the committed cells.
+# TD3+BC, VACO's locomotion default, and VACO candidates and controls beside them, each with
+# its reason above its entry. It takes several sessions on a 2-core CPU; `python -m
+# benchmarks.grid configs/table1-100k.yaml --commit` skips the committed cells.
 name: table1-100k
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
