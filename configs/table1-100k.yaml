@@ -5,9 +5,10 @@
 # 200k check on that tier (configs/table1-long.yaml) has IQL settled from 60k on. This grid is
 # table1-normalized's protocol at 100k updates per phase (VACO: 100k value steps, then 100k
 # bi-level steps; the baselines 100k updates): BC and IQL with the cosine policy schedule,
-# TD3+BC, VACO's locomotion default, and VACO candidates and controls beside them, each with
-# its reason above its entry. It takes several sessions on a 2-core CPU; `python -m
-# benchmarks.grid configs/table1-100k.yaml --commit` skips the committed cells.
+# TD3+BC, VACO's locomotion default before this grid (vaco-cos), and VACO candidates and
+# controls beside them, each with its reason above its entry. It takes several sessions on a
+# 2-core CPU; `python -m benchmarks.grid configs/table1-100k.yaml --commit` skips the
+# committed cells.
 name: table1-100k
 datasets:
   - datasets/Hopper-v5-medium-expert.hdf5
@@ -25,6 +26,8 @@ algos:
       outer_states: weighted
       action_term: 1.0
       policy_lr_schedule: cosine
+      meta_prior: none
+      meta_use_advantage: false
   # IQL's advantage as the action term over the data's states: strongest VACO on the Walker2d
   # tiers at 50k (walker2d-medium-expert seed 0 116.2, walker2d-medium-replay 34.4 over 3 seeds)
   # and weak on hopper-medium-expert (42.9, 92.6, 78.9), with IQL's late-rise instability
@@ -37,6 +40,7 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       policy_lr_schedule: cosine
+      meta_prior: none
   # The state term and IQL's advantage together: vaco-cos's weighted states (the episode
   # ranking that meets point 3) with vaco-val's value action term (the action ranking IQL's
   # weights have). Screened on walker2d-medium-expert's seed-2 critic (benchmarks/weight_fit.py,
@@ -50,6 +54,7 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       policy_lr_schedule: cosine
+      meta_prior: none
   # The same with the bound's window at IQL's clip (100): screened at 80% on the expert half,
   # +0.83, +0.40 inside episodes and 83% of the weight on a tenth of the rows (IQL's exp(3 A)
   # on that critic: 39%, -0.37, +0.56, 89%), closest to vacow-tiers-awr's target.
@@ -62,6 +67,7 @@ algos:
       meta_use_advantage: true
       weight_ratio: 100.0
       policy_lr_schedule: cosine
+      meta_prior: none
   # A control, not a VACO column: IQL's policy extraction, min(exp(3 A), 100), on a critic
   # frozen after a value phase, the two phases VACO runs (bc-awr; table1-normalized's awr-cos
   # at 100k). Where every VACO column of a seed falls and IQL does not (walker2d-medium-expert
@@ -72,11 +78,12 @@ algos:
   - label: awr-r20-cos
     algo: bc-awr
     options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
-  # VACO from IQL's weights: the meta network's bounded output multiplies min(exp(3 A), 100)
-  # on the frozen critic (meta_prior=awr), starting at 1, so the bi-level phase learns a
-  # correction within a factor sqrt(20) either way from the outer objective over the weighted
-  # states alone (action_term 0: the prior orders the actions). awr-cos on the same critic is
-  # its pair. Screened on walker2d-medium-expert's seed-3 critic (3000 steps;
+  # VACO's locomotion default since this grid (vaco/data/domains.py), from IQL's weights: the
+  # meta network's bounded output multiplies min(exp(3 A), 100) on the frozen critic
+  # (meta_prior=awr), starting at 1, so the bi-level phase learns a correction within a
+  # factor sqrt(20) either way from the outer objective over the weighted states alone
+  # (action_term 0: the prior orders the actions). awr-cos on the same critic is its pair.
+  # Screened on walker2d-medium-expert's seed-3 critic (3000 steps;
   # weight-fit-walker2d-me-s3-prior-r20.json): 90% of the weight on the expert half,
   # Pearson(episode weight, return) +0.93, inside episodes +0.34 (IQL's weights alone: 47%,
   # -0.16, +0.67).

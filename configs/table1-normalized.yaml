@@ -92,24 +92,24 @@ options: {normalize_states: true}
 algos:
   - bc
   - iql
-  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, action_term: 0.0, policy_lr_schedule: constant}}
-  - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: constant}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, action_term: 0.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}}
+  - {label: vaco-action, algo: vaco, options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}}
   - label: vaco-r100
     algo: vaco
-    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0, policy_lr_schedule: constant}
+    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 100.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}
   - label: vaco-cos
     algo: vaco
-    options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: cosine}
+    options: {outer_states: weighted, action_term: 1.0, policy_lr_schedule: cosine, meta_prior: none, meta_use_advantage: false}
   - label: vaco-a3
     algo: vaco
-    options: {outer_states: weighted, action_term: 3.0, policy_lr_schedule: cosine}
+    options: {outer_states: weighted, action_term: 3.0, policy_lr_schedule: cosine, meta_prior: none, meta_use_advantage: false}
   # vaco-cos with the bound's window narrowed from 20 to 5: the rows every episode starts in
   # sit on vaco-cos's floor (a twentieth of its largest weight), and a floor a fifth of the
   # largest weight leaves them a larger share while a tier threshold can still put 5/6 of
   # the weight on the expert half (vaco-design.md, "The third candidate").
   - label: vaco-r5
     algo: vaco
-    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 5.0, policy_lr_schedule: cosine}
+    options: {outer_states: weighted, action_term: 1.0, weight_ratio: 5.0, policy_lr_schedule: cosine, meta_prior: none, meta_use_advantage: false}
   - label: vaco-adv
     algo: vaco
     options:
@@ -117,6 +117,7 @@ algos:
       action_term: 1.0
       policy_lr_schedule: cosine
       meta_use_advantage: true
+      meta_prior: none
   - {label: iql-cos, algo: iql, options: {policy_lr_schedule: cosine}}
   - {label: bc-cos, algo: bc, options: {policy_lr_schedule: cosine}}
   - label: vaco-exact
@@ -126,6 +127,8 @@ algos:
       action_term: 1.0
       action_advantage: exact
       policy_lr_schedule: cosine
+      meta_prior: none
+      meta_use_advantage: false
   - label: vaco-ent
     algo: vaco
     options:
@@ -133,6 +136,8 @@ algos:
       action_term: 1.0
       meta_entropy: 1.0
       policy_lr_schedule: cosine
+      meta_prior: none
+      meta_use_advantage: false
   - label: vaco-xdata
     algo: vaco
     options:
@@ -140,6 +145,8 @@ algos:
       action_term: 1.0
       action_advantage: exact
       policy_lr_schedule: cosine
+      meta_prior: none
+      meta_use_advantage: false
   - {label: awr-cos, algo: bc-awr, options: {policy_lr_schedule: cosine}}
   - label: awr-r20-cos
     algo: bc-awr
@@ -152,6 +159,7 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-wval
     algo: vaco
     options:
@@ -160,6 +168,7 @@ algos:
       action_advantage: value
       meta_use_advantage: true
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-soft
     algo: vaco
     options:
@@ -169,6 +178,7 @@ algos:
       meta_use_advantage: true
       meta_entropy: 0.5
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-sharp
     algo: vaco
     options:
@@ -179,6 +189,7 @@ algos:
       meta_entropy: 0.25
       weight_ratio: 1000.0
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-sharp-r100
     algo: vaco
     options:
@@ -189,6 +200,7 @@ algos:
       meta_entropy: 0.25
       weight_ratio: 100.0
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-vsharp
     algo: vaco
     options:
@@ -200,6 +212,7 @@ algos:
       meta_entropy: 0.25
       weight_ratio: 1000.0
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-csharp
     algo: vaco
     options:
@@ -212,6 +225,7 @@ algos:
       weight_ratio: 1000.0
       meta_center_logits: true
       policy_lr_schedule: cosine
+      meta_prior: none
   - label: vaco-msharp
     algo: vaco
     options:
@@ -225,6 +239,7 @@ algos:
       meta_center_logits: true
       meta_center_by: median
       policy_lr_schedule: cosine
+      meta_prior: none
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-normalized

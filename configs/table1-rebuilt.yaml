@@ -27,8 +27,8 @@ algos:
   - {label: bc, algo: bc, options: {normalize_states: false}}
   - td3bc
   - {label: iql, algo: iql, options: {normalize_states: false}}
-  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant}}
-  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant}}
+  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}}
+  - {label: vaco-wstates, algo: vaco, options: {outer_states: weighted, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}}
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 50000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-rebuilt

@@ -20,6 +20,6 @@ algos:
   - {label: bc, algo: bc, options: {normalize_states: false}}
   - td3bc
   - {label: iql, algo: iql, options: {normalize_states: false}}
-  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant}}
+  - {label: vaco, algo: vaco, options: {outer_states: data, normalize_states: false, action_term: 0.0, policy_lr_schedule: constant, meta_prior: none, meta_use_advantage: false}}
 seeds: [0, 1, 2]
 run: {steps: 20000, chunk: 1000, eval_every: 5000, eval_episodes: 10}

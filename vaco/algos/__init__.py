@@ -83,9 +83,16 @@ ALGORITHMS: dict[str, Spec] = {
     "vaco-paper": Spec(
         "vaco.algos.vaco:VACO",
         VACOConfig,
-        {"outer_states": "data", "action_term": 0.0, "policy_lr_schedule": "constant"},
+        {
+            "outer_states": "data",
+            "action_term": 0.0,
+            "policy_lr_schedule": "constant",
+            "meta_prior": "none",
+            "meta_use_advantage": False,
+        },
         "VACO with Eq. 6 and 8 as the paper writes them (outer objective over the data's "
-        "states, no added action term, a constant learning rate)",
+        "states, no added action term, a constant learning rate, weights from the meta "
+        "network alone)",
     ),
     "vaco-alg2": Spec(
         "vaco.algos.vaco:VACO", VACOConfig, {"schedule": "joint"}, "VACO, Algorithm 2 (joint)"
