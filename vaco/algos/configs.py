@@ -296,8 +296,8 @@ class VACOConfig(ValueConfig):
         "meta_prior_max) from the frozen critic (no gradient), its output layer starting at "
         "zero, so the bi-level phase starts from IQL's weights and learns a correction within "
         "a factor sqrt(weight_ratio) either way: IQL's weights on VACO's own critic (bc-awr) "
-        "scored 6.5 points above the best learned VACO weights on walker2d-medium-expert "
-        "(vaco-design.md)",
+        "scored 6.5 points above the best learned VACO weights on walker2d-medium-expert. "
+        "Locomotion's default (vaco/data/domains.py, vaco-design.md)",
         "none",
     )
     meta_prior_beta: float = doc("meta_prior=awr: the inverse temperature beta (IQL's)", 3.0)

@@ -45,9 +45,9 @@ weighted states (``outer_states="weighted"``) with no added action term (``actio
 and decays the policy's learning rate on a cosine (``policy_lr_schedule="cosine"``, the
 official IQL code's actor schedule): the grid column ``vaco-awr`` of
 benchmarks/results/table1-100k. At 100k updates per phase on the rebuilt Hopper and
-Walker2d tiers (3 seeds each) it scored above BC on every tier and averaged 70.2, against
-IQL's 68.8 and the previous default's (``vaco-cos``, ``action_term=1`` without the prior)
-65.0 over 5 seeds; its weights put 67-87% of the weight on medium-expert's expert half and
+Walker2d tiers (3-4 seeds per tier) it scored above BC on every tier and averaged 70.0,
+against IQL's 68.8 and the previous default's (``vaco-cos``, ``action_term=1`` without the
+prior) 65.0 over 5 seeds; its weights put 67-90% of the weight on medium-expert's expert half and
 rank episodes by return (Pearson 0.64-0.94) on three tiers, though not on
 walker2d-medium-replay (0.22-0.34; vaco-design.md). The paper's path put under half there
 and ranked episodes against their returns; on the projectile toy, whose tiers share
@@ -58,9 +58,10 @@ updates scored 5.6 and 34.0 on the rebuilt Hopper and Walker2d medium-expert tie
 and 95.7 with them standardised (seed 0, 50 final episodes;
 benchmarks/results/table1-normalized). Grids begun on raw states pin ``normalize_states:
 false`` in their configs, and grids begun before ``vaco-awr`` pin ``meta_prior: none`` and
-``meta_use_advantage: false`` in their VACO columns. ``algo_defaults`` apply to every algorithm whose config has the
-field (dropout: IQL's only), ``family_defaults`` to one family's, unless the run sets it or a
-named variant's preset does (``vaco-paper`` keeps the paper's path everywhere).
+``meta_use_advantage: false`` in their VACO columns. ``algo_defaults`` apply to every
+algorithm whose config has the field (dropout: IQL's only), ``family_defaults`` to one
+family's, unless the run sets it or a named variant's preset does (``vaco-paper`` keeps the
+paper's path everywhere).
 On the projectile toy VACO adds each sample's first-order advantage to its meta signal
 (``action_term=1``): the demo's VACO rose from 97.77 ± 1.33 to 99.08 ± 0.79 (IQL 99.73 ± 0.24),
 and on the toy's mixture the expert half kept 88-90% of the weight (vaco-design.md).
