@@ -26,6 +26,8 @@ algos:
     outer_states: weighted
     action_term: 1.0
     policy_lr_schedule: cosine
+    meta_prior: none
+    meta_use_advantage: false
 - label: vaco-val
   algo: vaco
   options:
@@ -34,6 +36,7 @@ algos:
     action_advantage: value
     meta_use_advantage: true
     policy_lr_schedule: cosine
+    meta_prior: none
 - label: vaco-wval
   algo: vaco
   options:
@@ -42,6 +45,7 @@ algos:
     action_advantage: value
     meta_use_advantage: true
     policy_lr_schedule: cosine
+    meta_prior: none
 - label: vaco-wval-r100
   algo: vaco
   options:
@@ -51,6 +55,7 @@ algos:
     meta_use_advantage: true
     weight_ratio: 100.0
     policy_lr_schedule: cosine
+    meta_prior: none
 - label: awr-cos
   algo: bc-awr
   options:
