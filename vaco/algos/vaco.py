@@ -418,11 +418,7 @@ class VACO(ValueAndPolicy):
             config.meta_center_by,
             zero_init=config.meta_prior == "awr",
         )
-        self.needs_v = (
-            config.action_advantage == "value"
-            or config.state_term == "critic"
-            or config.meta_prior == "awr"
-        )
+        self.needs_v = config.action_advantage == "value" or config.state_term == "critic"
         self.meta_opt = make_optimizer(config.meta_lr, config.meta_adam_eps, config.weight_decay)
         self.meta_in_dim = (
             obs_dim * config.meta_use_state
@@ -442,9 +438,17 @@ class VACO(ValueAndPolicy):
             bilevel_step=jnp.zeros((), jnp.int32),
         )
 
-    def weight_fn(self, x: jax.Array, prior: jax.Array | None = None) -> WeightFn:
-        """The batch's weights as a function of the meta parameters: the meta network's
-        output on ``x``, times ``prior`` where there is one (`prior_weights`)."""
+    def weight_fn(self, state: VACOState, batch: Batch, q: jax.Array) -> WeightFn:
+        """The weights of ``batch``, whose frozen-critic Q is ``q``, as a function of the meta
+        parameters: the meta network's output on its inputs (`meta_inputs`), with
+        ``meta_prior=awr`` times IQL's weights ``min(exp(beta (q - V)), max)``."""
+        cfg = self.config
+        advantage = self.advantage(state, batch, q)
+        x = meta_inputs(batch, q, cfg, advantage, self.policy_advantage(state, batch, q))
+        prior = None
+        if cfg.meta_prior == "awr":
+            assert advantage is not None
+            prior = awr_weights(advantage, cfg.meta_prior_beta, cfg.meta_prior_max)
 
         def weights(meta_params: Any) -> jax.Array:
             w = self.meta.apply(meta_params, x)
@@ -469,9 +473,7 @@ class VACO(ValueAndPolicy):
         critic_params = jax.lax.stop_gradient(state.critic.q.params)
         q_fn = self.q_fn(critic_params)
         q_data = q_fn(batch.observations, batch.actions)
-        weight_fn = self.weight_fn(
-            self.meta_features(state, batch, q_data), self.prior_weights(state, batch, q_data)
-        )
+        weight_fn = self.weight_fn(state, batch, q_data)
         sigma = noise_sigma(state.bilevel_step / max(total, 1), cfg)
         obs_std = jax.lax.stop_gradient(jnp.std(batch.observations, axis=0))
         noisy_obs = batch.observations + sigma * obs_std * jax.random.normal(
@@ -557,8 +559,8 @@ class VACO(ValueAndPolicy):
 
     def advantage(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array | None:
         """``q - V(s)`` (``q`` the frozen critic's Q of the batch) when the meta network reads
-        it, else None."""
-        if not self.config.meta_use_advantage:
+        it or ``meta_prior=awr`` weighs by it, else None."""
+        if not (self.config.meta_use_advantage or self.config.meta_prior == "awr"):
             return None
         return q - self.state_value(state, batch)
 
@@ -576,27 +578,7 @@ class VACO(ValueAndPolicy):
         pi = self.policy.net.apply(state.policy.params, batch.observations)
         return q - self.value.min_q(critic_params, batch.observations, pi)
 
-    def prior_weights(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array | None:
-        """With ``meta_prior=awr``, IQL's weights ``min(exp(beta (q - V)), max)`` of the batch
-        from the frozen critic, which the meta network's output multiplies; else None."""
-        cfg = self.config
-        if cfg.meta_prior != "awr":
-            return None
-        advantage = q - self.state_value(state, batch)
-        return awr_weights(advantage, cfg.meta_prior_beta, cfg.meta_prior_max)
-
-    def meta_features(self, state: VACOState, batch: Batch, q: jax.Array) -> jax.Array:
-        """The meta network's input for ``batch``, whose frozen-critic Q is ``q``."""
-        return meta_inputs(
-            batch,
-            q,
-            self.config,
-            self.advantage(state, batch, q),
-            self.policy_advantage(state, batch, q),
-        )
-
     def weights_for(self, state: VACOState, batch: Batch) -> jax.Array:
         """The learned weights of a batch (for analysis; not used at test time)."""
         q = self.value.min_q(state.critic.q.params, batch.observations, batch.actions)
-        features = self.meta_features(state, batch, q)
-        return self.weight_fn(features, self.prior_weights(state, batch, q))(state.meta.params)
+        return self.weight_fn(state, batch, q)(state.meta.params)
