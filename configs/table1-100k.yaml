@@ -96,6 +96,25 @@ algos:
       meta_prior: awr
       weight_ratio: 20.0
       policy_lr_schedule: cosine
+  # vaco-awr with IQL's weights clipped at 5, not 100 (meta_prior_max). On
+  # walker2d-medium-replay vaco-awr's episode ranking fails point 3 (+0.22 to +0.34): the
+  # prior alone ranks episodes at -0.68, because the critic's Q - V is widest, in both
+  # directions, on the rows of the worst episodes (18% of the lowest fifth's rows have A > 2,
+  # 4% of the best fifth's), and exp(3 A) up to 100 gives those rows twice the mean weight.
+  # Screens of 3000 steps on each seed's critic (weight-fit-*-awr5.json, -awr100 beside): episode ranking
+  # +0.57 to +0.61 on walker2d-medium-replay seeds 0-2 (clip 100: +0.23 to +0.40), and the
+  # expert half's share up on hopper-medium-expert seeds 0 and 2 (78% -> 81%, 64% -> 79%) and
+  # walker2d-medium-expert seed 3 (90% -> 93%).
+  - label: vaco-awr5
+    algo: vaco
+    options:
+      outer_states: weighted
+      action_term: 0.0
+      meta_use_advantage: true
+      meta_prior: awr
+      meta_prior_max: 5.0
+      weight_ratio: 20.0
+      policy_lr_schedule: cosine
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 100000, chunk: 1000, eval_every: 10000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-100k

@@ -74,6 +74,16 @@ algos:
     meta_prior: awr
     weight_ratio: 20.0
     policy_lr_schedule: cosine
+- label: vaco-awr5
+  algo: vaco
+  options:
+    outer_states: weighted
+    action_term: 0.0
+    meta_use_advantage: true
+    meta_prior: awr
+    meta_prior_max: 5.0
+    weight_ratio: 20.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
