@@ -78,7 +78,7 @@ algos:
   - label: awr-r20-cos
     algo: bc-awr
     options: {policy_lr_schedule: cosine, weight_ratio: 20.0}
-  # VACO's locomotion default since this grid (vaco/data/domains.py), from IQL's weights: the
+  # VACO's locomotion default from this grid until vaco-awr5 (below), from IQL's weights: the
   # meta network's bounded output multiplies min(exp(3 A), 100) on the frozen critic
   # (meta_prior=awr), starting at 1, so the bi-level phase learns a correction within a
   # factor sqrt(20) either way from the outer objective over the weighted states alone
@@ -86,7 +86,7 @@ algos:
   # Screened on walker2d-medium-expert's seed-3 critic (3000 steps;
   # weight-fit-walker2d-me-s3-prior-r20.json): 90% of the weight on the expert half,
   # Pearson(episode weight, return) +0.93, inside episodes +0.34 (IQL's weights alone: 47%,
-  # -0.16, +0.67).
+  # -0.16, +0.67). meta_prior_max is pinned at IQL's 100, the default when these cells ran.
   - label: vaco-awr
     algo: vaco
     options:
@@ -94,16 +94,18 @@ algos:
       action_term: 0.0
       meta_use_advantage: true
       meta_prior: awr
+      meta_prior_max: 100.0
       weight_ratio: 20.0
       policy_lr_schedule: cosine
-  # vaco-awr with IQL's weights clipped at 5, not 100 (meta_prior_max). On
-  # walker2d-medium-replay vaco-awr's episode ranking fails point 3 (+0.22 to +0.34): the
-  # prior alone ranks episodes at -0.68, because the critic's Q - V is widest, in both
-  # directions, on the rows of the worst episodes (18% of the lowest fifth's rows have A > 2,
-  # 4% of the best fifth's), and exp(3 A) up to 100 gives those rows twice the mean weight.
-  # Screens of 3000 steps on each seed's critic (weight-fit-*-awr5.json, -awr100 beside): episode ranking
-  # +0.57 to +0.61 on walker2d-medium-replay seeds 0-2 (clip 100: +0.23 to +0.40), and the
-  # expert half's share up on hopper-medium-expert seeds 0 and 2 (78% -> 81%, 64% -> 79%) and
+  # VACO's locomotion default since (vaco/data/domains.py): vaco-awr with IQL's weights
+  # clipped at 5, not 100 (meta_prior_max). On walker2d-medium-replay vaco-awr's episode
+  # ranking fails point 3 (+0.22 to +0.34): the prior alone ranks episodes at -0.64 to -0.70,
+  # because the critic's Q - V is widest, in both directions, on the rows of the worst
+  # episodes (11-20% of the lowest fifth's rows have A > 2, 2-4% of the best fifth's), and
+  # exp(3 A) up to 100 gives those rows over twice the mean weight. Screens of 3000 steps on
+  # each seed's critic (weight-fit-*-awr5.json, -awr100 beside): episode ranking +0.57 to
+  # +0.61 on walker2d-medium-replay seeds 0-2 (clip 100: +0.23 to +0.40), and the expert
+  # half's share up on hopper-medium-expert seeds 0 and 2 (78% -> 81%, 64% -> 79%) and
   # walker2d-medium-expert seed 3 (90% -> 93%).
   - label: vaco-awr5
     algo: vaco

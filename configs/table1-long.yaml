@@ -13,6 +13,8 @@
 # rerun repeats them: states standardised for all three, and VACO as vaco-cos (outer_states
 # weighted, action_term 1, a cosine policy learning rate; configs/table1-normalized.yaml), the
 # locomotion default since 41b3a62. BC and IQL keep their own default constant rate.
+# vaco-awr5 is VACO's locomotion default since configs/table1-100k.yaml's column of that name
+# (IQL's weights clipped at 5 times a learned bounded correction), pinned in full.
 # td3bc is TD3+BC at the same budget (200k updates, states standardised as it always does):
 # at 50k it trails BC on this tier (configs/table1-rebuilt.yaml, five seeds), where on D4RL
 # at 1M it is far above; the column asks whether that too is the budget.
@@ -35,6 +37,17 @@ algos:
       meta_prior: none
       meta_use_advantage: false
   - {label: td3bc, algo: td3bc}
+  - label: vaco-awr5
+    algo: vaco
+    options:
+      normalize_states: true
+      outer_states: weighted
+      action_term: 0.0
+      meta_use_advantage: true
+      meta_prior: awr
+      meta_prior_max: 5.0
+      weight_ratio: 20.0
+      policy_lr_schedule: cosine
 seeds: [0, 1]
 run: {steps: 200000, chunk: 1000, eval_every: 20000, eval_episodes: 10, final_eval_episodes: 50}
 out: benchmarks/results/table1-long

@@ -165,12 +165,15 @@ def test_vaco_values_states_on_locomotion_and_keeps_the_paper_path_elsewhere(
     assert resolved("action_term", "vaco", "projectile") == 1.0
     assert resolved("action_term", "vaco-paper", "projectile") == 0.0
     assert resolved("action_term", "vaco", "projectile", action_term=0.5) == 0.5
-    # locomotion's VACO family defaults (vaco-awr): every variant but a preset's own fields,
+    # locomotion's VACO family defaults (vaco-awr5): every variant but a preset's own fields,
     # and no other algorithm, even one whose config has the field
     assert resolved("meta_prior", "vaco", str(hopper)) == "awr"
     assert resolved("meta_prior", "vaco-no-q", str(hopper)) == "awr"
     assert resolved("meta_prior", "vaco-paper", str(hopper)) == "none"
     assert resolved("meta_prior", "vaco", "projectile") == "none"
+    assert resolved("meta_prior_max", "vaco", str(hopper)) == 5.0
+    assert resolved("meta_prior_max", "vaco", "projectile") == 100.0
+    assert resolved("meta_prior_max", "vaco", str(hopper), meta_prior_max=100.0) == 100.0
     assert resolved("meta_use_advantage", "vaco-paper", str(hopper)) is False
     assert resolved("action_term", "vaco", str(hopper)) == 0.0
     assert resolved("action_term", "vaco", str(hopper), meta_prior="none", action_term=1.0) == 1.0

@@ -38,27 +38,29 @@ scores are D4RL's table, not the Minari metadata's. Adroit evaluates as recorded
 **Algorithm settings** (`algo_defaults`): IQL's per-domain choices (Kostrikov et al., 2021,
 Appendix B): expectile 0.9 and inverse temperature 10 for AntMaze; inverse temperature 0.5
 and policy dropout 0.1 for Kitchen and Adroit. For locomotion, VACO (every variant, through
-``family_defaults``) starts from IQL's weights, min(exp(3 (Q - V)), 100) on the frozen
-critic, and learns a bounded correction to them (``meta_prior="awr"``, the meta network
-reading Q - V too, ``meta_use_advantage``), from the outer objective averaged over the
-weighted states (``outer_states="weighted"``) with no added action term (``action_term=0``),
-and decays the policy's learning rate on a cosine (``policy_lr_schedule="cosine"``, the
-official IQL code's actor schedule): the grid column ``vaco-awr`` of
-benchmarks/results/table1-100k. At 100k updates per phase on the rebuilt Hopper and
-Walker2d tiers (3-4 seeds per tier) it scored above BC on every tier and averaged 70.0,
-against IQL's 68.8 and the previous default's (``vaco-cos``, ``action_term=1`` without the
-prior) 65.0 over 5 seeds; its weights put 67-90% of the weight on medium-expert's expert half and
-rank episodes by return (Pearson 0.64-0.94) on three tiers, though not on
-walker2d-medium-replay (0.22-0.34; vaco-design.md). The paper's path put under half there
-and ranked episodes against their returns; on the projectile toy, whose tiers share
-their states, the paper's path ranks and the weighted one does not. Locomotion states are
+``family_defaults``) starts from IQL's weights clipped at 5, min(exp(3 (Q - V)), 5) on the
+frozen critic, and learns a bounded correction to them (``meta_prior="awr"``,
+``meta_prior_max=5``, the meta network reading Q - V too, ``meta_use_advantage``), from the
+outer objective averaged over the weighted states (``outer_states="weighted"``) with no
+added action term (``action_term=0``), and decays the policy's learning rate on a cosine
+(``policy_lr_schedule="cosine"``, the official IQL code's actor schedule): the grid column
+``vaco-awr5`` of benchmarks/results/table1-100k. At 100k updates per phase on the rebuilt
+Hopper and Walker2d tiers (3 seeds per tier) its weights put 79-92% of the weight on
+medium-expert's expert half and rank episodes by return on all four tiers (Pearson
+0.52-0.95), and it scored above BC on every tier. IQL's clip of 100 (``vaco-awr``) misses
+that ranking on walker2d-medium-replay (0.22-0.34), where the critic's Q - V is widest on
+the worst episodes' rows and exp(3 A) up to 100 gives them twice the mean weight
+(vaco-design.md). The paper's path put under half there and ranked episodes against their
+returns; on the projectile toy, whose tiers share their states, the paper's path ranks and
+the weighted one does not. Locomotion states are
 standardised with the dataset's mean and std for every algorithm (``normalize_states``), as
 CORL's BC, TD3+BC, IQL and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k
 updates scored 5.6 and 34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2
 and 95.7 with them standardised (seed 0, 50 final episodes;
 benchmarks/results/table1-normalized). Grids begun on raw states pin ``normalize_states:
-false`` in their configs, and grids begun before ``vaco-awr`` pin ``meta_prior: none`` and
-``meta_use_advantage: false`` in their VACO columns. ``algo_defaults`` apply to every
+false`` in their configs, grids begun before ``vaco-awr`` pin ``meta_prior: none`` and
+``meta_use_advantage: false`` in their VACO columns, and ``vaco-awr`` pins
+``meta_prior_max: 100``. ``algo_defaults`` apply to every
 algorithm whose config has the field (dropout: IQL's only), ``family_defaults`` to one
 family's, unless the run sets it or a named variant's preset does (``vaco-paper`` keeps the
 paper's path everywhere).
@@ -124,6 +126,7 @@ DOMAINS: dict[str, Domain] = {
                 "action_term": 0.0,
                 "meta_use_advantage": True,
                 "meta_prior": "awr",
+                "meta_prior_max": 5.0,
                 "policy_lr_schedule": "cosine",
             }
         },

@@ -72,6 +72,7 @@ algos:
     action_term: 0.0
     meta_use_advantage: true
     meta_prior: awr
+    meta_prior_max: 100.0
     weight_ratio: 20.0
     policy_lr_schedule: cosine
 - label: vaco-awr5

@@ -18,6 +18,8 @@ algos:
     normalize_states: false
     action_term: 0.0
     policy_lr_schedule: constant
+    meta_prior: none
+    meta_use_advantage: false
 - label: bc-n
   algo: bc
   options:
@@ -35,9 +37,22 @@ algos:
     outer_states: weighted
     action_term: 1.0
     policy_lr_schedule: cosine
+    meta_prior: none
+    meta_use_advantage: false
 - label: td3bc
   algo: td3bc
   options: {}
+- label: vaco-awr5
+  algo: vaco
+  options:
+    normalize_states: true
+    outer_states: weighted
+    action_term: 0.0
+    meta_use_advantage: true
+    meta_prior: awr
+    meta_prior_max: 5.0
+    weight_ratio: 20.0
+    policy_lr_schedule: cosine
 seeds:
 - 0
 - 1
