@@ -45,14 +45,15 @@ outer objective averaged over the weighted states (``outer_states="weighted"``) 
 added action term (``action_term=0``), and decays the policy's learning rate on a cosine
 (``policy_lr_schedule="cosine"``, the official IQL code's actor schedule): the grid column
 ``vaco-awr5`` of benchmarks/results/table1-100k. At 100k updates per phase on the rebuilt
-Hopper and Walker2d tiers (3 seeds per tier) its weights put 79-92% of the weight on
+Hopper and Walker2d tiers (3 seeds per tier) its weights put 79-91% of the weight on
 medium-expert's expert half and rank episodes by return on all four tiers (Pearson
-0.52-0.95), and it scored above BC on every tier. IQL's clip of 100 (``vaco-awr``) misses
-that ranking on walker2d-medium-replay (0.22-0.34), where the critic's Q - V is widest on
-the worst episodes' rows and exp(3 A) up to 100 gives them twice the mean weight
-(vaco-design.md). The paper's path put under half there and ranked episodes against their
-returns; on the projectile toy, whose tiers share their states, the paper's path ranks and
-the weighted one does not. Locomotion states are
+0.52-0.95); it scored above BC on every tier and averaged 69.1, level with IQL's 68.8. IQL's
+clip of 100 (``vaco-awr``) misses that ranking on walker2d-medium-replay (0.22-0.34), where
+the critic's Q - V is widest on the worst episodes' rows and exp(3 A) up to 100 gives them
+over twice the mean weight (vaco-design.md). The paper's path put under half of
+medium-expert's weight on its expert half and ranked episodes against their returns; on
+the projectile toy, whose tiers share their states, the paper's path ranks and the weighted
+one does not. Locomotion states are
 standardised with the dataset's mean and std for every algorithm (``normalize_states``), as
 CORL's BC, TD3+BC, IQL and CQL do (TD3+BC's own default everywhere): on raw states IQL at 50k
 updates scored 5.6 and 34.0 on the rebuilt Hopper and Walker2d medium-expert tiers, and 103.2
