@@ -97,7 +97,7 @@ algos:
       meta_prior_max: 100.0
       weight_ratio: 20.0
       policy_lr_schedule: cosine
-  # VACO's locomotion default since (vaco/data/domains.py): vaco-awr with IQL's weights
+  # VACO's locomotion default since this column (vaco/data/domains.py): vaco-awr with IQL's weights
   # clipped at 5, not 100 (meta_prior_max). On walker2d-medium-replay vaco-awr's episode
   # ranking fails point 3 (+0.22 to +0.34): the prior alone ranks episodes at -0.64 to -0.70,
   # because the critic's Q - V is widest, in both directions, on the rows of the worst

@@ -16,8 +16,8 @@ datasets:
   - datasets/Walker2d-v5-medium-replay.hdf5
   - datasets/Walker2d-v5-medium-expert.hdf5
   - datasets/Walker2d-v5-expert.hdf5
-# vaco: its locomotion default (vaco-awr: IQL's weights times a learned correction, over the
-# weighted states); vaco-paper: Eq. 6 as the paper wrote it
+# vaco: its locomotion default (vaco-awr5: IQL's weights clipped at 5 times a learned
+# correction, over the weighted states); vaco-paper: Eq. 6 as the paper wrote it
 algos: [bc, td3bc, iql, cql, vaco, vaco-paper]
 seeds: [0, 1, 2, 3, 4]
 run: {steps: 1000000, chunk: 5000, eval_every: 50000, eval_episodes: 10}
